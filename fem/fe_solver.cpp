@@ -1,6 +1,7 @@
 #include "fem/fe_solver.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -128,6 +129,91 @@ Vector FeSolver::residual(double h, Kind kind, const Vector& x, const Vector& xn
   return M * ((v - vn) / h) - 0.5 * (Fn + F);
 }
 
+void FeSolver::setCoupling(BoundaryCoupling* c) {
+  coupling_ = c;
+  drivenDofs_.clear();
+  fcEntries_.clear();
+  ccEntries_.clear();
+  if (!c) return;
+  fixNodes(c->drivenNodes());
+  std::vector<int> drivenIndex(model_.numDofs(), -1);
+  for (int n : c->drivenNodes())
+    for (int i = 0; i < 3; ++i) {
+      drivenIndex[3 * n + i] = static_cast<int>(drivenDofs_.size());
+      drivenDofs_.push_back(3 * n + i);
+    }
+  const SparseMatrix& P = model_.pattern();
+  for (int col = 0; col < P.outerSize(); ++col) {
+    const int dc = drivenIndex[col];
+    if (dc < 0) continue;
+    for (int k = P.outerIndexPtr()[col]; k < P.outerIndexPtr()[col + 1]; ++k) {
+      const int r = P.innerIndexPtr()[k];
+      if (freeIndex_[r] >= 0) fcEntries_.push_back({k, freeIndex_[r], dc});
+      if (drivenIndex[r] >= 0) ccEntries_.push_back({k, drivenIndex[r], dc});
+    }
+  }
+  const Vector xc = c->drivenPositions();
+  for (std::size_t k = 0; k < drivenDofs_.size(); ++k) x_[drivenDofs_[k]] = xPrescribed_[drivenDofs_[k]] = xc[k];
+}
+
+void FeSolver::couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B) {
+  const int nz = static_cast<int>(J.cols());
+  const double* av = A.valuePtr();
+  W_.setZero(static_cast<Eigen::Index>(free_.size()), nz);
+  for (const Entry& e : fcEntries_) W_.row(e.row) += av[e.k] * J.row(e.col);
+  Eigen::MatrixXd JAJ = Eigen::MatrixXd::Zero(nz, nz);
+  for (const Entry& e : ccEntries_) JAJ.noalias() += av[e.k] * J.row(e.row).transpose() * J.row(e.col);
+  Y_ = lin_.solve(W_);
+  S_ = JAJ + B - W_.transpose() * Y_;
+  Jlast_ = J;
+}
+
+void FeSolver::couplingDirection(const Vector& Rf, const Vector& rTot, const Vector& phi, const Eigen::MatrixXd& G,
+                                 Vector& dx, Vector& dz, Vector& lambda) const {
+  // Eliminate dx_f = -A_ff^-1 (R_f + W dz); then the dense bordered system on dz and the
+  // multiplier increment.
+  const int nz = static_cast<int>(S_.rows()), m = static_cast<int>(G.rows());
+  const Vector y0 = lin_.solve(Rf);
+  Eigen::MatrixXd K(nz + m, nz + m);
+  K.setZero();
+  K.topLeftCorner(nz, nz) = S_;
+  K.block(0, nz, nz, m) = G.transpose();
+  K.block(nz, 0, m, nz) = G;
+  Vector rhs(nz + m);
+  rhs.head(nz) = -rTot + W_.transpose() * y0;
+  rhs.tail(m) = -phi;
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(K);
+  const Vector sol = lu.solve(rhs);
+  // Backward-error check (FullPivLU is backward stable, so only a singular system fails it).
+  if (!sol.allFinite() || (K * sol - rhs).norm() > 1e-8 * (K.norm() * sol.norm() + rhs.norm()) + 1e-300)
+    throw NumericalError("coupled step: the bordered body/constraint system is singular (redundant or conflicting constraints?)");
+  dz = sol.head(nz);
+  lambda += sol.tail(m);
+  dx = -y0 - Y_ * dz;
+}
+
+void FeSolver::solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, Vector* dz) const {
+  const int nf = static_cast<int>(free_.size());
+  Vector rff(nf);
+  for (int i = 0; i < nf; ++i) rff[i] = rf[free_[i]];
+  Vector dxf;
+  dx->setZero(model_.numDofs());
+  if (coupling_) {
+    Eigen::VectorXd phi0 = Eigen::VectorXd::Zero(lambdaC_.size()), lam = Eigen::VectorXd::Zero(lambdaC_.size());
+    Eigen::MatrixXd G;
+    coupling_->constraints(&phi0, &G);
+    phi0.setZero();
+    // The bordered solve takes residuals: rhs = -(...), so pass the negated right-hand sides.
+    couplingDirection(-rff, -rz, phi0, G, dxf, *dz, lam);
+    const Vector dc = Jlast_ * *dz;
+    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) (*dx)[drivenDofs_[k]] = dc[k];
+  } else {
+    dxf = lin_.solve(rff);
+    dz->resize(0);
+  }
+  for (int i = 0; i < nf; ++i) (*dx)[free_[i]] = dxf[i];
+}
+
 SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, const Vector& vn, const Vector& Fn) {
   const FeSettings& s = model_.settings();
   const SparseMatrix& M = model_.massMatrix();
@@ -145,13 +231,30 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     cd = s.stiffnessDamping / h;
   }
   const int nf = static_cast<int>(free_.size());
-  Vector Rf(nf), dx(nf), xPrev;
+  const int nz = coupling_ ? coupling_->numUnknowns() : 0;
+  Vector Rf(nf), dx(nf), xPrev, dz = Vector::Zero(nz), zPrev, lamPrev, lamNew;
+  Vector rTot = Vector::Zero(nz), phi, rc(drivenDofs_.size());
+  Eigen::MatrixXd B, G;
   double r0 = -1, rPrev = 1e300, lastStep = 1e300;
   bool haveFactor = false;
   auto freePart = [&](const Vector& R) {
     Vector out(nf);
     for (int i = 0; i < nf; ++i) out[i] = R[free_[i]];
     return out;
+  };
+  // Trial point at step fraction alpha along the last direction (free DOFs, coupling
+  // unknowns and multipliers), with the driven nodes placed where the coupling puts them.
+  auto moveTo = [&](double a) {
+    for (int i = 0; i < nf; ++i) x[free_[i]] = xPrev[free_[i]] + a * dx[i];
+    if (!coupling_) return;
+    z_ = zPrev + a * dz;
+    lambdaC_ = lamPrev + a * (lamNew - lamPrev);
+  };
+  auto placeDriven = [&]() {
+    if (!coupling_) return;
+    coupling_->setIncrement(z_);
+    const Vector xc = coupling_->drivenPositions();
+    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) x[drivenDofs_[k]] = xc[k];
   };
   // Line search along the last Newton direction, on g(alpha) = dx . R(x + alpha dx) (the
   // directional derivative of the incremental potential): the full step is checked on the
@@ -160,21 +263,41 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   double alpha = 1, aPrev = 0, g0 = 0, gPrev = 0;
   int lsIter = 0, solves = 0;
   for (int evals = 0; evals < 4 * settings_.maxNewtonIterations + 40; ++evals) {
+    placeDriven();
     try {
       model_.assemble(x, &f, &K);
+      for (ForceTerm* t : terms_) t->add(x, f, &K);
     } catch (const InvertedElement&) {
       if (!pending || lsIter > 30) throw;
       alpha *= 0.5;  // never step into an inverted configuration
       ++lsIter;
-      for (int i = 0; i < nf; ++i) x[free_[i]] = xPrev[free_[i]] + alpha * dx[i];
+      moveTo(alpha);
       continue;
     }
     const Vector R = residual(h, kind, x, xn, vn, Fn, f, Kn_);
     Rf = freePart(R);
-    const double rn = Rf.norm();
+    double rn2 = Rf.squaredNorm();
+    double phiErr = 0;
+    if (coupling_) {
+      for (std::size_t k = 0; k < drivenDofs_.size(); ++k) rc[k] = R[drivenDofs_[k]];
+      coupling_->constraints(&phi, &G);
+      if (lambdaC_.size() != G.rows()) lambdaC_ = Vector::Zero(G.rows());
+      coupling_->residual(rc, lambdaC_, &rTot, &B);
+      rn2 += rTot.squaredNorm();
+      phiErr = phi.size() ? phi.lpNorm<Eigen::Infinity>() : 0.0;
+    }
+    const double rn = std::sqrt(rn2);
     if (!std::isfinite(rn)) throw Diverged{solves, rn};
-    if (pending && settings_.lineSearch && g0 < 0 && lsIter < 6) {
-      const double g = dx.dot(Rf);
+    if (pending && settings_.lineSearch && coupling_ && lsIter < 6 && rn > rPrev && alpha > 0.1) {
+      // Coupled: the bordered system is not the Hessian of one potential, so backtrack on
+      // the residual norm instead (a Newton direction decreases it for small enough alpha).
+      alpha *= 0.5;
+      ++lsIter;
+      moveTo(alpha);
+      continue;
+    }
+    if (pending && settings_.lineSearch && !coupling_ && g0 < 0 && lsIter < 6) {
+      const double g = dx.dot(Rf) + dz.dot(rTot);
       if (std::abs(g) > 0.9 * std::abs(g0)) {
         double next = alpha - g * (alpha - aPrev) / (g - gPrev);
         if (!std::isfinite(next) || next <= 0.05 || next >= alpha + 1e-12) next = 0.5 * alpha;
@@ -182,25 +305,28 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
         gPrev = g;
         alpha = std::max(next, 0.05);
         ++lsIter;
-        for (int i = 0; i < nf; ++i) x[free_[i]] = xPrev[free_[i]] + alpha * dx[i];
+        moveTo(alpha);
         continue;
       }
     }
-    if (pending) lastStep = alpha * dx.lpNorm<Eigen::Infinity>();
+    if (pending) lastStep = alpha * std::max(dx.lpNorm<Eigen::Infinity>(), nz ? dz.lpNorm<Eigen::Infinity>() : 0.0);
     pending = false;
-    core::logDebug() << "newton " << solves << ": residual " << rn << " N, last update " << lastStep << " m";
+    core::logDebug() << "newton " << solves << ": residual " << rn << " N, last update " << lastStep << " m"
+                     << (coupling_ ? ", constraint error " + std::to_string(phiErr) + " m" : std::string());
     if (r0 < 0) r0 = rn;
     lastResidual_ = R;
     st.residual = rn;
     // Converged: (a) the residual is below the absolute floor; (b) it fell by rtol; or (c) the
     // last update is negligible against this solve's displacement (round-off level) and the
-    // residual fell by sqrt(rtol).
+    // residual fell by sqrt(rtol). Coupled constraints must hold in every case.
     double disp = 0;
     for (int i = 0; i < nf; ++i) disp = std::max(disp, std::abs(x[free_[i]] - xn[free_[i]]));
+    if (nz) disp = std::max(disp, z_.lpNorm<Eigen::Infinity>());
     disp = std::max(disp, 1e-12 * length_);
     const bool small = solves > 0 && lastStep <= settings_.displacementTolerance * disp &&
                        rn <= std::sqrt(settings_.residualTolerance) * r0;
-    if (rn <= settings_.absoluteForceTolerance || (solves > 0 && rn <= settings_.residualTolerance * r0) || small) {
+    const bool held = phiErr <= settings_.constraintTolerance;
+    if (held && (rn <= settings_.absoluteForceTolerance || (solves > 0 && rn <= settings_.residualTolerance * r0) || small)) {
       st.newtonIterations = solves;
       // Force and tangent at the converged state: the next step starts here.
       lastX_ = x;
@@ -218,20 +344,28 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       for (int k = 0; k < A.nonZeros(); ++k) av[k] = cm * mv[k] + ck * kv[k] + cd * dv[k];
       reduce(A);
       if (!lin_.factorize(Aff_)) throw Diverged{solves, rn};
+      if (coupling_) couplingSchur(A, coupling_->drivenJacobian(), B);
       Afull_ = A;
       ++st.factorizations;
       haveFactor = true;
     }
-    dx = -lin_.solve(Rf);
-    ++solves;
     xPrev = x;
-    g0 = dx.dot(Rf);
+    if (coupling_) {
+      zPrev = z_;
+      lamPrev = lambdaC_;
+      lamNew = lambdaC_;
+      couplingDirection(Rf, rTot, phi, G, dx, dz, lamNew);
+    } else {
+      dx = -lin_.solve(Rf);
+    }
+    ++solves;
+    g0 = dx.dot(Rf) + dz.dot(rTot);
     gPrev = g0;
     aPrev = 0;
     alpha = 1;
     lsIter = 0;
     pending = true;
-    for (int i = 0; i < nf; ++i) x[free_[i]] += dx[i];
+    moveTo(1.0);
     rPrev = rn;
   }
   throw Diverged{solves, st.residual};
@@ -242,6 +376,10 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
   Vector x = x_;
   if (kind != Kind::Static) x += h * v_;
   for (int d : fixedDofs_) x[d] = xTarget[d];
+  if (coupling_) {
+    coupling_->beginStep(kind == Kind::Static ? 0.0 : h, kind == Kind::Trap);
+    z_ = coupling_->predictor();  // the multipliers start from the last step's
+  }
   Vector Fn;
   const FeSettings& fs = model_.settings();
   if (Kn_.nonZeros() != model_.pattern().nonZeros()) Kn_ = model_.pattern();
@@ -255,6 +393,7 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
       Kn_ = lastK_;
     } else {
       model_.assemble(xn, &f, &Kn_);
+      for (ForceTerm* t : terms_) t->add(xn, f, &Kn_);
     }
     if (kind == Kind::Trap)
       Fn = model_.gravityForce() + fext_ - f - fs.massDamping * (model_.massMatrix() * vn) - fs.stiffnessDamping * (Kn_ * vn);
@@ -298,6 +437,11 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
   }
   if (kind == Kind::BE) v_ = (x - xn) / h;
   if (kind == Kind::Trap) v_ = 2.0 * (x - xn) / h - vn;
+  if (coupling_) {
+    coupling_->endStep(z_, lambdaC_);
+    const Vector vc = coupling_->drivenVelocities();
+    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) v_[drivenDofs_[k]] = vc[k];
+  }
   x_ = x;
   t_ += h;
   return total;
@@ -320,11 +464,13 @@ SolveStats FeSolver::step(double h) {
   const Vector v0 = v_;
   const double t0 = t_;
   const std::vector<double> lambda0 = model_.pressureMultipliers();
+  const std::vector<double> coupled0 = coupling_ ? coupling_->saveState() : std::vector<double>();
   struct Rollback {
     FeSolver& s;
     const Vector &x, &v;
     double t;
     const std::vector<double>& lam;
+    const std::vector<double>& coupled;
     bool armed = true;
     ~Rollback() {
       if (!armed) return;
@@ -332,8 +478,9 @@ SolveStats FeSolver::step(double h) {
       s.v_ = v;
       s.t_ = t;
       s.model_.setPressureMultipliers(lam);
+      if (s.coupling_) s.coupling_->restoreState(coupled);
     }
-  } rollback{*this, x0, v0, t0, lambda0};
+  } rollback{*this, x0, v0, t0, lambda0, coupled0};
   while (!todo.empty()) {
     const Sub sub = todo.back();
     todo.pop_back();
@@ -342,6 +489,12 @@ SolveStats FeSolver::step(double h) {
     const Vector xs = x_, vs = v_;
     const double ts = t_;
     const std::vector<double> lam = model_.pressureMultipliers();
+    const std::vector<double> cs = coupling_ ? coupling_->saveState() : std::vector<double>();
+    auto restore = [&]() {
+      x_ = xs, v_ = vs, t_ = ts;
+      model_.setPressureMultipliers(lam);
+      if (coupling_) coupling_->restoreState(cs);
+    };
     try {
       const SolveStats s = attempt(sub.h, kind, xt);
       total.newtonIterations += s.newtonIterations;
@@ -351,8 +504,7 @@ SolveStats FeSolver::step(double h) {
       total.volumeError = s.volumeError;
       reached = sub.frac;
     } catch (const InvertedElement& e) {
-      x_ = xs, v_ = vs, t_ = ts;
-      model_.setPressureMultipliers(lam);
+      restore();
       if (sub.depth >= settings_.maxRetries)
         throw NumericalError("FE solver: element " + std::to_string(e.element) + " inverted (det F = " +
                              std::to_string(e.detF) + ") at t = " + std::to_string(t_) + " s even with the step reduced to " +
@@ -362,8 +514,7 @@ SolveStats FeSolver::step(double h) {
       todo.push_back({sub.h / 2, sub.frac, sub.depth + 1});
       todo.push_back({sub.h / 2, mid, sub.depth + 1});
     } catch (const Diverged& d) {
-      x_ = xs, v_ = vs, t_ = ts;
-      model_.setPressureMultipliers(lam);
+      restore();
       if (sub.depth >= settings_.maxRetries)
         throw NumericalError("FE solver: Newton did not converge at t = " + std::to_string(t_) + " s (residual " +
                              std::to_string(d.residual) + " N after " + std::to_string(d.iterations) +
@@ -382,6 +533,7 @@ SolveStats FeSolver::step(double h) {
 SolveStats FeSolver::solveStatic() {
   const Vector x0 = x_;
   const std::vector<double> lam = model_.pressureMultipliers();
+  const std::vector<double> cs0 = coupling_ ? coupling_->saveState() : std::vector<double>();
   try {
     SolveStats s = attempt(0, Kind::Static, xPrescribed_);
     v_.setZero();
@@ -392,6 +544,7 @@ SolveStats FeSolver::solveStatic() {
   // Load stepping: gravity, activations and prescribed motion ramped in increments.
   x_ = x0;
   model_.setPressureMultipliers(lam);
+  if (coupling_) coupling_->restoreState(cs0);
   std::vector<double> act;
   for (const FeBundle& b : model_.bundles()) act.push_back(b.activation);
   const Vector target = xPrescribed_;
@@ -416,6 +569,7 @@ SolveStats FeSolver::solveStatic() {
       model_.setPressureMultipliers(lam);
       loadScale_ = 1;
       x_ = x0;  // a failed solve leaves the state as it was
+      if (coupling_) coupling_->restoreState(cs0);
       throw NumericalError("FE solver: static solve inverted element " + std::to_string(e.element) + " at load fraction " +
                            std::to_string(s));
     } catch (const Diverged& d) {
@@ -423,6 +577,7 @@ SolveStats FeSolver::solveStatic() {
       model_.setPressureMultipliers(lam);
       loadScale_ = 1;
       x_ = x0;  // a failed solve leaves the state as it was
+      if (coupling_) coupling_->restoreState(cs0);
       throw NumericalError("FE solver: static solve did not converge at load fraction " + std::to_string(s) +
                            " (residual " + std::to_string(d.residual) + " N)");
     }
@@ -440,7 +595,9 @@ Vector FeSolver::reactionForces() const {
 }
 
 double FeSolver::totalEnergy() const {
-  const double stored = model_.assemble(x_, nullptr, nullptr);
+  double stored = model_.assemble(x_, nullptr, nullptr);
+  Vector f = Vector::Zero(model_.numDofs());
+  for (ForceTerm* t : terms_) stored += t->add(x_, f, nullptr);
   const double kinetic = 0.5 * v_.dot(model_.massMatrix() * v_);
   return kinetic + stored - (model_.gravityForce() + fext_).dot(x_ - model_.restPositions());
 }

@@ -6,7 +6,9 @@
 #pragma once
 #include <vector>
 
+#include "fem/boundary_coupling.h"
 #include "fem/fe_model.h"
+#include "fem/force_term.h"
 #include "fem/linear_solver.h"
 
 namespace orosim::fem {
@@ -23,6 +25,7 @@ struct SolverSettings {
   int maxAugmentedIterations = 30;  // hard incompressibility
   int maxRetries = 4;               // step halvings after an inversion or a diverging Newton
   bool reuseFactorization = false;  // modified Newton; refactorises when convergence slows
+  double constraintTolerance = 1e-10;  // m: coupling position constraints at convergence
 };
 
 struct SolveStats {
@@ -50,6 +53,21 @@ class FeSolver {
   void setPrescribedPositions(const std::vector<int>& nodes, const std::vector<Vec3>& positions);
   void setPrescribedDofs(const std::vector<int>& dofs, const std::vector<double>& values);
   bool isConstrained(int node) const { return constrained_[3 * node] || constrained_[3 * node + 1] || constrained_[3 * node + 2]; }
+  // Couples a subsystem (rigid bodies) into every step: its driven nodes become constrained
+  // DOFs whose positions follow the coupling's unknowns, solved monolithically with the free
+  // DOFs (see boundary_coupling.h). The coupling must outlive the solver; nullptr removes it.
+  void setCoupling(BoundaryCoupling* c);
+  BoundaryCoupling* coupling() const { return coupling_; }
+  // Solves the last factorised coupled step system for a right-hand side (rf on all FE
+  // DOFs, only free rows used; rz on the coupling's unknowns): returns dx on all FE DOFs
+  // (driven rows from J dz, fixed rows 0) and dz. Constraints are held (G dz = 0). This is
+  // the excitation response of the inverse controller.
+  void solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, Vector* dz) const;
+
+  // Extra configuration-dependent forces with their tangent (contact), evaluated at every
+  // Newton iteration; the term must outlive the solver.
+  void addForceTerm(ForceTerm* t) { terms_.push_back(t); }
+
   // Applied nodal forces (N, 3 per node), constant over a step; zero by default.
   void setExternalForces(const Vector& f);
   const Vector& externalForces() const { return fext_; }
@@ -86,6 +104,11 @@ class FeSolver {
   enum class Kind { Static, BE, Trap };
   SolveStats attempt(double h, Kind kind, const Vector& xTarget);
   SolveStats newton(double h, Kind kind, Vector& x, const Vector& xn, const Vector& vn, const Vector& Fn);
+  // Coupled Newton pieces: Schur complement on the coupling's unknowns (after a refactor) and
+  // the bordered solve for one Newton direction.
+  void couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B);
+  void couplingDirection(const Vector& Rf, const Vector& rTot, const Vector& phi, const Eigen::MatrixXd& G, Vector& dx,
+                         Vector& dz, Vector& lambda) const;
   void rebuildReduced();
   void reduce(const SparseMatrix& A);
   Vector residual(double h, Kind kind, const Vector& x, const Vector& xn, const Vector& vn, const Vector& Fn,
@@ -106,6 +129,18 @@ class FeSolver {
   Vector lastResidual_;
   double length_ = 1;
   double loadScale_ = 1;  // static load stepping: fraction of gravity applied
+  // Coupling: driven DOFs (3 per driven node), the full-pattern entries coupling free rows
+  // to driven columns (value index, free row, driven column) and driven to driven, the trial
+  // unknowns and multipliers, and the last Schur pieces.
+  std::vector<ForceTerm*> terms_;
+  BoundaryCoupling* coupling_ = nullptr;
+  std::vector<int> drivenDofs_;
+  struct Entry {
+    int k, row, col;
+  };
+  std::vector<Entry> fcEntries_, ccEntries_;
+  Vector z_, lambdaC_;
+  Eigen::MatrixXd W_, Y_, S_, Jlast_;
 };
 
 }  // namespace orosim::fem

@@ -52,4 +52,10 @@ Eigen::VectorXd LinearSolver::solve(const Eigen::VectorXd& b) const {
   return x;
 }
 
+Eigen::MatrixXd LinearSolver::solve(const Eigen::MatrixXd& B) const {
+  Eigen::MatrixXd X = fallback_ ? Eigen::MatrixXd(impl_->lu.solve(B)) : Eigen::MatrixXd(impl_->llt.solve(B));
+  if (!X.allFinite()) throw NumericalError("linear solve produced non-finite values (singular FE system?)");
+  return X;
+}
+
 }  // namespace orosim::fem

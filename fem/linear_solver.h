@@ -15,6 +15,7 @@ class LinearSolver {
   // call). Returns false only when both Cholesky and LU fail.
   bool factorize(const Eigen::SparseMatrix<double>& A);
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;  // several right-hand sides at once
   bool usedFallback() const { return fallback_; }
   int factorizations() const { return count_; }
   double factorizationSeconds() const { return seconds_; }

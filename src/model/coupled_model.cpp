@@ -1,0 +1,151 @@
+#include "src/model/coupled_model.h"
+
+#include <chrono>
+#include <map>
+
+#include "fem/component_builder.h"
+#include "muscles/model_muscles.h"
+#include "src/core/error.h"
+#include "src/model/contact.h"
+
+namespace orosim::model {
+
+namespace {
+core::ModelSpec withGravity(core::ModelSpec s, const std::optional<core::Vec3>& g) {
+  if (g) s.gravity = *g;
+  return s;
+}
+}  // namespace
+
+CoupledModel::CoupledModel(const core::LoadedModel& L, const CoupledOptions& o)
+    : spec_(withGravity(L.spec, o.gravity)), options_(o) {
+  if (spec_.components.empty()) throw InputError(L.path + ": the model has no FE component");
+  if (spec_.components.size() > 1)
+    throw InputError(L.path + ": the coupled step handles one FE component (the tongue); the model has " +
+                     std::to_string(spec_.components.size()));
+  const core::FeComponentSpec& cs = spec_.components.front();
+  feName_ = cs.name;
+  const core::VolumeMesh& mesh = L.components.at(cs.name);
+  rigid_ = std::make_unique<bodies::RigidSystem>(spec_);
+  muscles_ = muscles::addModelMuscles(*rigid_, spec_);
+  fe_ = fem::buildComponent(cs, mesh, spec_.gravity, L.path);
+  exciters_ = std::make_unique<muscles::ExciterSet>(spec_, fe_.get(), muscles_);
+  activations_.assign(exciters_->size(), 0.0);
+  // Attachments: nodes on movable bodies ride on them; nodes on fixed bodies are held.
+  std::map<int, std::string> owner;
+  for (const core::AttachmentSpec& a : spec_.attachments) {
+    if (a.component != cs.name) continue;
+    auto it = mesh.nodeSets.find(a.nodeSet);
+    if (it == mesh.nodeSets.end())
+      throw InputError(L.path + ": attachment '" + a.name + "': node set '" + a.nodeSet + "' is not in component '" +
+                       cs.name + "'");
+    const core::BodySpec* b = spec_.body(a.body);
+    const bool fixed = a.body == "ground" || (b && b->fixed);
+    for (int n : it->second) {
+      auto [pos, fresh] = owner.emplace(n, a.body);
+      if (!fresh && pos->second != a.body)
+        throw InputError(L.path + ": attachment '" + a.name + "': node " + std::to_string(n) + " is attached to both '" +
+                         pos->second + "' and '" + a.body + "'");
+      if (!fresh) continue;
+      if (fixed)
+        fixedNodes_.push_back(n);
+      else
+        attachments_.push_back({n, rigid_->body(a.body), rigid_->stationOf(a.body, mesh.nodes[n])});
+    }
+  }
+  if (o.contact) {
+    auto it = L.surfaces.end();
+    for (const core::SurfaceSpec& s : spec_.surfaces)
+      if (s.role == "contact" && (s.body == "ground" || (spec_.body(s.body) && spec_.body(s.body)->fixed)))
+        it = L.surfaces.find(s.name);
+    if (it == L.surfaces.end())
+      throw InputError(L.path + ": contact is on but the model has no fixed surface with role 'contact' (the palate)");
+    palate_ = it->second;
+  }
+}
+
+CoupledModel::~CoupledModel() = default;
+
+void CoupledModel::initialize() {
+  if (initialized_) return;
+  state_ = rigid_->system.realizeTopology();
+  if (options_.eulerAngles) rigid_->matter.setUseEulerAngles(state_, true);
+  rigid_->system.realizeModel(state_);
+  rigid_->system.realize(state_, SimTK::Stage::Position);
+  coupling_ = std::make_unique<RigidCoupling>(rigid_->system, state_, attachments_);
+  solver_ = std::make_unique<fem::FeSolver>(*fe_, options_.solver);
+  solver_->fixNodes(fixedNodes_);
+  solver_->setCoupling(coupling_.get());
+  if (options_.contact) {
+    contact_ = std::make_unique<PalateContact>(*fe_, palate_, options_.contactStiffness);
+    solver_->addForceTerm(contact_.get());
+  }
+  initialized_ = true;
+}
+
+void CoupledModel::setActivations(const std::vector<double>& a) {
+  if (a.size() != exciters_->size())
+    throw InputError("coupled model: " + std::to_string(a.size()) + " activations for " +
+                     std::to_string(exciters_->size()) + " exciters");
+  initialize();
+  exciters_->apply(a, fe_.get(), &state_, muscles_);
+  activations_ = a;
+}
+
+StepStats CoupledModel::step(double h, const std::vector<double>& activations) {
+  const auto start = std::chrono::steady_clock::now();
+  setActivations(activations);
+  const fem::SolveStats s = solver_->step(h);
+  // The last reactions at the driven DOFs are the FE's forces on the attached nodes.
+  const fem::Vector R = solver_->reactionForces();
+  const std::vector<int>& dofs = solver_->constrainedDofs();
+  std::map<int, int> slot;
+  for (std::size_t k = 0; k < dofs.size(); ++k) slot[dofs[k]] = static_cast<int>(k);
+  Eigen::VectorXd Rc(3 * attachments_.size());
+  for (std::size_t k = 0; k < attachments_.size(); ++k)
+    for (int i = 0; i < 3; ++i) Rc[3 * k + i] = R[slot.at(3 * attachments_[k].node + i)];
+  coupling_->setReactions(Rc);
+  StepStats out;
+  out.newtonIterations = s.newtonIterations;
+  out.factorizations = s.factorizations;
+  out.retries = s.retries;
+  out.residual = s.residual;
+  out.volumeError = s.volumeError;
+  out.constraintError = constraintError();
+  out.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+SimTK::Vec3 CoupledModel::markerPosition(const std::string& name) const {
+  rigid_->system.realize(state_, SimTK::Stage::Position);
+  return rigid_->markerPosition(state_, name);
+}
+
+SimTK::Vec3 CoupledModel::markerVelocity(const std::string& name) const {
+  rigid_->system.realize(state_, SimTK::Stage::Velocity);
+  auto it = rigid_->markers().find(name);
+  if (it == rigid_->markers().end()) throw InputError("model: '" + name + "' is not a marker");
+  return it->second.body.findStationVelocityInGround(state_, it->second.station);
+}
+
+SimTK::Transform CoupledModel::bodyPose(const std::string& name) const {
+  rigid_->system.realize(state_, SimTK::Stage::Position);
+  return rigid_->body(name).getBodyTransform(state_);
+}
+
+SimTK::SpatialVec CoupledModel::reactionOn(const std::string& body) const { return coupling_->reactionOn(rigid_->body(body)); }
+
+double CoupledModel::energy() const {
+  rigid_->system.realize(state_, SimTK::Stage::Dynamics);
+  return solver_->totalEnergy() + rigid_->system.calcEnergy(state_);
+}
+
+double CoupledModel::constraintError() const {
+  rigid_->system.realize(state_, SimTK::Stage::Position);
+  const int mp = state_.getNQErr() - rigid_->matter.getNumQuaternionsInUse(state_);
+  double e = 0;
+  for (int i = 0; i < mp; ++i) e = std::max(e, std::abs(state_.getQErr()[i]));
+  return e;
+}
+
+}  // namespace orosim::model

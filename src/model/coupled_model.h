@@ -1,0 +1,110 @@
+// The coupled mechanical model of a model file: the FE tongue, the rigid mandible and hyoid
+// on Simbody with the TMJ constraints and point-to-point muscles, the exciters that drive
+// both, and the attachments that tie tongue nodes to bodies. One implicit step advances all
+// of it together (FE DOFs, body mobilities and constraint multipliers in one Newton solve,
+// see fem/boundary_coupling.h and src/model/rigid_coupling.h).
+//
+// Two phases: construct, then (optionally) extend the Simbody system through rigid() with
+// any MobilizedBody, Constraint or Force of the plain Simbody API, then initialize() (step()
+// calls it on first use). After initialisation the topology is frozen.
+#pragma once
+#include <Simbody.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bodies/rigid_system.h"
+#include "fem/fe_model.h"
+#include "fem/fe_solver.h"
+#include "muscles/exciters.h"
+#include "muscles/point_muscle.h"
+#include "src/core/model_loader.h"
+#include "src/model/rigid_coupling.h"
+
+namespace orosim::model {
+
+class PalateContact;
+
+struct CoupledOptions {
+  fem::SolverSettings solver;
+  std::optional<core::Vec3> gravity;  // overrides the model file's (e.g. supine: (-g, 0, 0))
+  bool eulerAngles = true;            // Euler-angle free mobilisers (no quaternion drift in q = q_n + N z)
+  bool contact = false;               // tongue-palate contact (penalty inside the step)
+  double contactStiffness = 0;        // N/m per node; 0: from the tissue stiffness (see contact.h)
+};
+
+struct StepStats {
+  int newtonIterations = 0, factorizations = 0, retries = 0;
+  double residual = 0;
+  double volumeError = 0;
+  double constraintError = 0;  // max |phi| of the TMJ (and user) constraints after the step, m
+  double wallSeconds = 0;
+};
+
+class CoupledModel {
+ public:
+  explicit CoupledModel(const core::LoadedModel& model, const CoupledOptions& o = {});
+  ~CoupledModel();
+  CoupledModel(const CoupledModel&) = delete;
+  CoupledModel& operator=(const CoupledModel&) = delete;
+
+  // Extension phase (before initialize): the Simbody system and its subsystems.
+  bodies::RigidSystem& rigid() { return *rigid_; }
+  const bodies::RigidSystem& rigid() const { return *rigid_; }
+  void initialize();
+  bool initialized() const { return initialized_; }
+
+  const core::ModelSpec& spec() const { return spec_; }
+  fem::FeModel& tongue() { return *fe_; }
+  const fem::FeModel& tongue() const { return *fe_; }
+  const std::string& tongueName() const { return feName_; }
+  fem::FeSolver& solver() { return *solver_; }
+  const fem::FeSolver& solver() const { return *solver_; }
+  RigidCoupling& coupling() { return *coupling_; }
+  SimTK::State& state() { return state_; }
+  const SimTK::State& state() const { return state_; }
+  const muscles::ExciterSet& exciters() const { return *exciters_; }
+  const std::vector<std::unique_ptr<muscles::PointMuscle>>& muscles() const { return muscles_; }
+  PalateContact* contact() { return contact_.get(); }
+
+  // Sets the exciter activations (one per exciter, in [0, 1]) and advances by h.
+  StepStats step(double h, const std::vector<double>& activations);
+  StepStats step(double h) { return step(h, activations_); }
+  const std::vector<double>& activations() const { return activations_; }
+  void setActivations(const std::vector<double>& a);
+  double time() const { return solver_->time(); }
+
+  // Outputs.
+  SimTK::Vec3 markerPosition(const std::string& name) const;
+  SimTK::Vec3 markerVelocity(const std::string& name) const;
+  SimTK::Transform bodyPose(const std::string& name) const;
+  // Reaction the tongue exerts on a body (moment about the body origin, force), world frame.
+  SimTK::SpatialVec reactionOn(const std::string& body) const;
+  // Total mechanical energy: FE kinetic + stored - gravity work (relative to rest) plus the
+  // bodies' kinetic and Simbody potential energy (gravity, springs).
+  double energy() const;
+  double constraintError() const;
+  const std::vector<int>& fixedNodes() const { return fixedNodes_; }
+
+ private:
+  core::ModelSpec spec_;
+  std::string feName_;
+  std::unique_ptr<bodies::RigidSystem> rigid_;
+  std::vector<std::unique_ptr<muscles::PointMuscle>> muscles_;
+  std::unique_ptr<fem::FeModel> fe_;
+  std::unique_ptr<fem::FeSolver> solver_;
+  std::unique_ptr<RigidCoupling> coupling_;
+  std::unique_ptr<muscles::ExciterSet> exciters_;
+  std::unique_ptr<PalateContact> contact_;
+  std::vector<NodeAttachment> attachments_;
+  std::vector<int> fixedNodes_;
+  SimTK::State state_;
+  std::vector<double> activations_;
+  CoupledOptions options_;
+  core::TriMesh palate_;
+  bool initialized_ = false;
+};
+
+}  // namespace orosim::model

@@ -2,3 +2,5 @@
 # run. Never run as tests.
 add_executable(orosim_bench_fem bench_fem.cpp)
 target_link_libraries(orosim_bench_fem PRIVATE orosim_fem orosim_template)
+add_executable(orosim_bench_acoustics bench_acoustics.cpp)
+target_link_libraries(orosim_bench_acoustics PRIVATE orosim_acoustics)

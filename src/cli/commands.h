@@ -14,5 +14,6 @@ struct Command {
 Command addTemplateCommand(CLI::App& app);
 Command addInspectCommand(CLI::App& app);
 Command addSimulateCommand(CLI::App& app);
+Command addAcousticsCommand(CLI::App& app);
 
 }  // namespace orosim::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       orosim::cli::addTemplateCommand(app),
       orosim::cli::addInspectCommand(app),
       orosim::cli::addSimulateCommand(app),
+      orosim::cli::addAcousticsCommand(app),
   };
   try {
     app.parse(argc, argv);

@@ -1,0 +1,345 @@
+// orosim acoustics: from an area function (static or over time) to formants, the transfer
+// function, plots and synthesised speech. Formats: docs/acoustics.md.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+
+#include "acoustics/lpc.h"
+#include "acoustics/time_domain.h"
+#include "acoustics/tube.h"
+#include "src/cli/commands.h"
+#include "src/core/atomic_file.h"
+#include "src/core/csv.h"
+#include "src/core/error.h"
+#include "src/core/log.h"
+#include "src/core/wav.h"
+
+namespace orosim::cli {
+
+namespace {
+
+namespace ac = acoustics;
+
+// An area-function file read into glottis-first SI frames.
+struct AreaInput {
+  std::vector<double> times;            // one per frame (static: {0})
+  std::vector<ac::AreaFunction> frames;  // glottis first, m^2 and m
+  bool timeVarying = false;
+};
+
+// Line numbers of the header and data rows (the CSV reader skips blank and '#' lines).
+std::vector<long> rowLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<long> lines;
+  std::string line;
+  long n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos || line[b] == '#') continue;
+    lines.push_back(n);
+  }
+  return lines;
+}
+
+double positiveValue(const std::string& path, long line, const std::string& column, double v) {
+  if (!(v > 0) || !std::isfinite(v))
+    throw InputError(path, line, "column '" + column + "': " + std::to_string(v) + " (expected a positive value)");
+  return v;
+}
+
+AreaInput readAreaFile(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  const core::CsvTable t = core::readCsv(path);
+  const std::vector<long> lines = rowLines(path);
+  const long header = lines.empty() ? 0 : lines.front();
+  auto rowLine = [&](std::size_t r) { return r + 1 < lines.size() ? lines[r + 1] : 0L; };
+  const std::string order = t.metadata("order");
+  if (order != "lips-first" && order != "glottis-first")
+    throw InputError(path, 0, "expected a comment '# order: lips-first' or '# order: glottis-first' (got '" + order + "')");
+  const bool lipsFirst = order == "lips-first";
+  if (t.numRows() == 0) throw InputError(path, header, "no data rows");
+  double fixedLength = 0;  // mm, from the header
+  const std::string fl = t.metadata("section_length_mm");
+  if (!fl.empty()) {
+    try {
+      std::size_t used;
+      fixedLength = std::stod(fl, &used);
+      if (used != fl.size()) throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      throw InputError(path, 0, "'# section_length_mm: " + fl + "': expected a number");
+    }
+    positiveValue(path, 0, "section_length_mm", fixedLength);
+  }
+  AreaInput in;
+  in.timeVarying = t.findColumn("time_s") >= 0;
+  if (in.timeVarying) {
+    // time_s, area_1_mm2 .. area_N_mm2 (section 1 first in the stated order), optional section_length_mm.
+    int lengthCol = -1;
+    std::vector<int> areaCols;
+    for (std::size_t c = 0; c < t.numColumns(); ++c) {
+      const std::string& name = t.columns[c];
+      if (name == "time_s") continue;
+      if (name == "section_length_mm") {
+        lengthCol = static_cast<int>(c);
+        continue;
+      }
+      if (name != "area_" + std::to_string(areaCols.size() + 1) + "_mm2")
+        throw InputError(path, header, "column '" + name + "': expected time_s, area_" + std::to_string(areaCols.size() + 1) +
+                                           "_mm2 (areas numbered from 1 in order) or section_length_mm");
+      areaCols.push_back(static_cast<int>(c));
+    }
+    if (areaCols.empty()) throw InputError(path, header, "no area columns (expected area_1_mm2, area_2_mm2, ...)");
+    if (lengthCol < 0 && fixedLength <= 0)
+      throw InputError(path, header, "no section length: expected a column section_length_mm or a comment '# section_length_mm: L'");
+    const int tc = t.column("time_s");
+    for (std::size_t r = 0; r < t.numRows(); ++r) {
+      const long line = rowLine(r);
+      const double time = t.rows[r][tc];
+      if (!std::isfinite(time) || time < 0 || (r > 0 && !(time > in.times.back())))
+        throw InputError(path, line, "time_s " + std::to_string(time) + " (expected times >= 0 increasing from row to row)");
+      const double len = lengthCol >= 0 ? positiveValue(path, line, "section_length_mm", t.rows[r][lengthCol]) : fixedLength;
+      ac::AreaFunction a;
+      for (int c : areaCols) {
+        a.area.push_back(positiveValue(path, line, t.columns[c], t.rows[r][c]) * 1e-6);
+        a.length.push_back(len * 1e-3);
+      }
+      if (lipsFirst) std::reverse(a.area.begin(), a.area.end());
+      in.times.push_back(time);
+      in.frames.push_back(a);
+    }
+  } else {
+    // One row per section: [section], [position_mm], area_mm2, [length_mm].
+    for (const std::string& name : t.columns)
+      if (name != "section" && name != "position_mm" && name != "area_mm2" && name != "length_mm")
+        throw InputError(path, header, "column '" + name + "': expected section, position_mm, area_mm2, length_mm (a time-varying "
+                                                          "file has time_s first)");
+    const int ac_ = t.column("area_mm2", path);
+    const int lc = t.findColumn("length_mm");
+    if (lc < 0 && fixedLength <= 0)
+      throw InputError(path, header, "no section length: expected a column length_mm or a comment '# section_length_mm: L'");
+    ac::AreaFunction a;
+    for (std::size_t r = 0; r < t.numRows(); ++r) {
+      const long line = rowLine(r);
+      a.area.push_back(positiveValue(path, line, "area_mm2", t.rows[r][ac_]) * 1e-6);
+      a.length.push_back((lc >= 0 ? positiveValue(path, line, "length_mm", t.rows[r][lc]) : fixedLength) * 1e-3);
+    }
+    if (lipsFirst) {
+      std::reverse(a.area.begin(), a.area.end());
+      std::reverse(a.length.begin(), a.length.end());
+    }
+    in.times = {0.0};
+    in.frames = {a};
+  }
+  return in;
+}
+
+ac::AreaFunction frameAt(const AreaInput& in, double t) {
+  if (in.frames.size() == 1) return in.frames.front();
+  return ac::TractShape(in.times, in.frames).at(t);
+}
+
+// ---- SVG line plots, written by hand -----------------------------------------------------
+
+struct Series {
+  std::string label, colour;
+  std::vector<double> x, y;
+  bool markers = false;
+};
+
+// Round tick spacing (1, 2, 5 x 10^k) for about `n` ticks over [lo, hi].
+double tickStep(double lo, double hi, int n) {
+  const double raw = (hi - lo) / n, p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+std::string svgPlot(const std::string& title, const std::string& xlabel, const std::string& ylabel, const std::vector<Series>& series,
+                    double xlo, double xhi) {
+  const double W = 720, H = 440, l = 80, r = 20, top = 40, bottom = 60;
+  double ylo = 1e300, yhi = -1e300;
+  for (const Series& s : series)
+    for (double v : s.y) {
+      ylo = std::min(ylo, v);
+      yhi = std::max(yhi, v);
+    }
+  if (!(yhi > ylo)) {
+    ylo -= 1;
+    yhi += 1;
+  }
+  const double ys = tickStep(ylo, yhi, 6);
+  ylo = std::floor(ylo / ys) * ys;
+  yhi = std::ceil(yhi / ys) * ys;
+  const double xs = tickStep(xlo, xhi, 8);
+  auto X = [&](double x) { return l + (x - xlo) / (xhi - xlo) * (W - l - r); };
+  auto Y = [&](double y) { return H - bottom - (y - ylo) / (yhi - ylo) * (H - top - bottom); };
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(2);
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << title << "</text>\n";
+  // Axes, ticks, grid.
+  o << "<g stroke=\"black\"><line x1=\"" << l << "\" y1=\"" << H - bottom << "\" x2=\"" << W - r << "\" y2=\"" << H - bottom
+    << "\"/><line x1=\"" << l << "\" y1=\"" << top << "\" x2=\"" << l << "\" y2=\"" << H - bottom << "\"/></g>\n";
+  for (double x = std::ceil(xlo / xs) * xs; x <= xhi + 1e-9 * xs; x += xs) {
+    o << "<line x1=\"" << X(x) << "\" y1=\"" << H - bottom << "\" x2=\"" << X(x) << "\" y2=\"" << H - bottom + 5
+      << "\" stroke=\"black\"/><line x1=\"" << X(x) << "\" y1=\"" << top << "\" x2=\"" << X(x) << "\" y2=\"" << H - bottom
+      << "\" stroke=\"#ddd\"/><text x=\"" << X(x) << "\" y=\"" << H - bottom + 18 << "\" text-anchor=\"middle\">" << std::setprecision(0)
+      << x << std::setprecision(2) << "</text>\n";
+  }
+  for (double y = ylo; y <= yhi + 1e-9 * ys; y += ys) {
+    o << "<line x1=\"" << l - 5 << "\" y1=\"" << Y(y) << "\" x2=\"" << l << "\" y2=\"" << Y(y) << "\" stroke=\"black\"/><line x1=\"" << l
+      << "\" y1=\"" << Y(y) << "\" x2=\"" << W - r << "\" y2=\"" << Y(y) << "\" stroke=\"#ddd\"/><text x=\"" << l - 8 << "\" y=\""
+      << Y(y) + 4 << "\" text-anchor=\"end\">" << std::setprecision(ys < 1 ? 1 : 0) << y << std::setprecision(2) << "</text>\n";
+  }
+  o << "<text x=\"" << (l + W - r) / 2 << "\" y=\"" << H - 15 << "\" text-anchor=\"middle\">" << xlabel << "</text>\n";
+  o << "<text x=\"18\" y=\"" << (top + H - bottom) / 2 << "\" text-anchor=\"middle\" transform=\"rotate(-90 18 " << (top + H - bottom) / 2
+    << ")\">" << ylabel << "</text>\n";
+  int k = 0;
+  for (const Series& s : series) {
+    o << "<polyline fill=\"none\" stroke=\"" << s.colour << "\" stroke-width=\"1.8\" points=\"";
+    for (std::size_t i = 0; i < s.x.size(); ++i) o << X(s.x[i]) << "," << Y(s.y[i]) << " ";
+    o << "\"/>\n";
+    if (s.markers)
+      for (std::size_t i = 0; i < s.x.size(); ++i)
+        o << "<circle cx=\"" << X(s.x[i]) << "\" cy=\"" << Y(s.y[i]) << "\" r=\"3\" fill=\"" << s.colour << "\"/>\n";
+    o << "<line x1=\"" << W - r - 190 << "\" y1=\"" << top + 12 + 18 * k << "\" x2=\"" << W - r - 165 << "\" y2=\"" << top + 12 + 18 * k
+      << "\" stroke=\"" << s.colour << "\" stroke-width=\"2\"/><text x=\"" << W - r - 160 << "\" y=\"" << top + 16 + 18 * k << "\">" << s.label
+      << "</text>\n";
+    ++k;
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+}  // namespace
+
+Command addAcousticsCommand(CLI::App& app) {
+  struct Opts {
+    std::string area, run, out, truth;
+    double duration = 0, tension = ac::GlottisParams{}.tension, ps = 800, f0 = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("acoustics", "Formants, transfer function, plots and synthesised speech (two-mass glottis, "
+                                                  "time-domain tract) of an area function, static or over time");
+  auto* areaOpt = sub->add_option("--area", o->area, "Area-function CSV (static or time-varying, docs/acoustics.md)");
+  auto* runOpt = sub->add_option("--run", o->run, "Run directory holding area_function.csv (and optionally area_function_truth.csv)");
+  areaOpt->excludes(runOpt);
+  sub->add_option("--out", o->out, "Output directory")->required();
+  sub->add_option("--truth", o->truth, "Ground-truth area function for the area plot (same format)");
+  sub->add_option("--duration", o->duration, "Synthesised duration, s (default: 0.5 s, or the last frame time)")->check(CLI::PositiveNumber);
+  auto* tensionOpt = sub->add_option("--tension", o->tension, "Two-mass glottis tension Q")->check(CLI::PositiveNumber);
+  sub->add_option("--subglottal-pressure", o->ps, "Subglottal pressure, Pa")->check(CLI::PositiveNumber);
+  auto* f0Opt = sub->add_option("--f0", o->f0, "Use a Rosenberg glottal flow at this f0 (Hz) instead of the two-mass glottis")
+                    ->check(CLI::PositiveNumber);
+  f0Opt->excludes(tensionOpt);
+  return {sub, [o]() {
+            if (o->area.empty() == o->run.empty()) throw InputError("acoustics: give exactly one of --area FILE or --run DIR");
+            const std::string areaPath = o->area.empty() ? (std::filesystem::path(o->run) / "area_function.csv").string() : o->area;
+            std::string truthPath = o->truth;
+            if (truthPath.empty() && !o->run.empty() && std::filesystem::exists(std::filesystem::path(o->run) / "area_function_truth.csv"))
+              truthPath = (std::filesystem::path(o->run) / "area_function_truth.csv").string();
+            const AreaInput in = readAreaFile(areaPath);
+            std::unique_ptr<AreaInput> truth;
+            if (!truthPath.empty()) {
+              truth = std::make_unique<AreaInput>(readAreaFile(truthPath));
+              if (truth->frames.front().area.size() != in.frames.front().area.size())
+                throw InputError(truthPath, 0, std::to_string(truth->frames.front().area.size()) + " sections (expected " +
+                                                   std::to_string(in.frames.front().area.size()) + " as in " + areaPath + ")");
+            }
+            const double duration = o->duration > 0 ? o->duration : (in.timeVarying && in.times.back() > 0 ? in.times.back() : 0.5);
+            const ac::TractShape shape = in.timeVarying ? ac::TractShape(in.times, in.frames) : ac::TractShape(in.frames.front());
+            // Physics shared by the time and frequency domains (docs/acoustics.md).
+            ac::SpeechOptions so;
+            so.lossRate = 100;
+            so.yieldingWalls = true;
+            so.radiation = true;
+            const ac::TubeOptions to = so.tubeOptions();
+            ac::SpeechResult speech;
+            if (o->f0 > 0) {
+              const double f0 = o->f0;
+              speech = ac::synthesizeFromFlow(shape, [f0](double t) { return ac::rosenbergFlow(t, f0); }, duration, so);
+            } else {
+              ac::GlottisParams g;
+              g.tension = o->tension;
+              g.subglottalPressure = o->ps;
+              speech = ac::synthesizeVoiced(shape, g, duration, so);
+            }
+            double meanLength = 0;
+            for (const auto& f : in.frames) meanLength += f.totalLength() / in.frames.size();
+            ac::BurgOptions bo;
+            bo.ceiling = ac::formantCeiling(meanLength, so.soundSpeed);
+            const std::vector<ac::FormantFrame> lpc = ac::formantsBurg(speech.pressure, speech.sampleRate, bo);
+
+            // formants.csv: per LPC frame, the transfer-function formants of the shape at that time.
+            core::CsvTable ft;
+            ft.comments = {"unit: Hz (time in s); 0 = formant not found",
+                           "F*_tf: peaks of the chain-matrix transfer function of the area function at that time (losses, walls, radiation)",
+                           "F*_lpc: Burg LPC of speech.wav (Praat's To Formant (burg) procedure, ceiling " + std::to_string(bo.ceiling) + " Hz)"};
+            ft.columns = {"time_s", "F1_tf_hz", "F2_tf_hz", "F3_tf_hz", "F4_tf_hz", "F1_lpc_hz", "F2_lpc_hz", "F3_lpc_hz", "F4_lpc_hz"};
+            std::vector<ac::Formant> staticTf;
+            if (!in.timeVarying) staticTf = ac::formants(in.frames.front(), to);
+            for (const ac::FormantFrame& fr : lpc) {
+              const std::vector<ac::Formant> tf = in.timeVarying ? ac::formants(shape.at(fr.time), to) : staticTf;
+              std::vector<double> row = {fr.time};
+              for (int i = 0; i < 4; ++i) row.push_back(i < static_cast<int>(tf.size()) ? tf[i].frequency : 0.0);
+              for (int i = 0; i < 4; ++i) row.push_back(i < static_cast<int>(fr.formants.size()) ? fr.formants[i].frequency : 0.0);
+              ft.rows.push_back(row);
+            }
+            // Transfer function at mid time (the static shape).
+            const double tMid = 0.5 * duration;
+            const ac::AreaFunction mid = frameAt(in, tMid);
+            core::CsvTable tt;
+            tt.comments = {"U_lips / U_glottis of the area function at t = " + std::to_string(in.timeVarying ? tMid : 0.0) + " s",
+                           "unit: Hz, dB, rad"};
+            tt.columns = {"f_hz", "magnitude_db", "phase_rad"};
+            Series tfSeries{"|U_lips / U_glottis|", "#1f5fbf", {}, {}};
+            for (double f = 20; f <= 5000; f += 10) {
+              const std::complex<double> h = ac::transferFunction(mid, f, to);
+              const double db = 20 * std::log10(std::abs(h));
+              tt.rows.push_back({f, db, std::arg(h)});
+              tfSeries.x.push_back(f);
+              tfSeries.y.push_back(db);
+            }
+            const std::string tfSvg = svgPlot("Transfer function" + std::string(in.timeVarying ? " at t = " + std::to_string(tMid) + " s" : ""),
+                                              "frequency (Hz)", "magnitude (dB)", {tfSeries}, 0, 5000);
+            // Area plot: planes numbered from the lips (plane 1), as the airway module's planes.
+            auto planes = [](const ac::AreaFunction& a, const std::string& label, const std::string& colour) {
+              Series s{label, colour, {}, {}, true};
+              const std::size_t n = a.area.size();
+              for (std::size_t k = 0; k < n; ++k) {
+                s.x.push_back(static_cast<double>(k + 1));
+                s.y.push_back(a.area[n - 1 - k] * 1e6);
+              }
+              return s;
+            };
+            std::vector<Series> areaSeries = {planes(mid, "simulated", "#d62728")};
+            if (truth) areaSeries.push_back(planes(frameAt(*truth, tMid), "ground truth", "#222222"));
+            const std::string areaSvg = svgPlot("Area function" + std::string(in.timeVarying ? " at t = " + std::to_string(tMid) + " s" : ""),
+                                                "plane (1 = lips)", "area (mm^2)", areaSeries, 1,
+                                                std::max(2.0, static_cast<double>(mid.area.size())));
+            core::Audio audio;
+            audio.sampleRate = static_cast<int>(speech.sampleRate);
+            double peak = 0;
+            for (double v : speech.pressure) peak = std::max(peak, std::abs(v));
+            for (double v : speech.pressure) audio.samples.push_back(static_cast<float>(peak > 0 ? 0.9 * v / peak : 0.0));
+            // Everything is computed; now write (each file atomically).
+            std::filesystem::create_directories(o->out);
+            const std::filesystem::path out(o->out);
+            core::writeCsv((out / "formants.csv").string(), ft);
+            core::writeCsv((out / "transfer_function.csv").string(), tt);
+            core::writeFileAtomic((out / "transfer_function.svg").string(), tfSvg);
+            core::writeFileAtomic((out / "area_function.svg").string(), areaSvg);
+            core::writeWav((out / "speech.wav").string(), audio);
+            core::logInfo() << "acoustics: " << in.frames.size() << " frame(s) of " << mid.area.size() << " sections, " << duration
+                            << " s of speech (" << speech.cells << " cells, internal rate " << speech.internalRate << " Hz) -> " << o->out;
+            return 0;
+          }};
+}
+
+}  // namespace orosim::cli

@@ -28,10 +28,24 @@ RigidSystem::RigidSystem(const core::ModelSpec& spec)
   for (const core::BodySpec& b : spec.bodies)
     for (const core::MarkerSpec& m : b.markers) markers_[m.name] = {body(b.name), stationOf(b.name, m.position)};
   for (const core::JointSpec& j : spec.joints) {
+    if (j.type == "bite") {
+      // Each contact point stays on the normal's side of the plane through its rest position.
+      for (const core::Vec3& p : j.points)
+        walls_.push_back(std::make_unique<UnilateralPlane>(forces, body(j.parent), stationOf(j.parent, p),
+                                                           UnitVec3(toSimTK(j.normal)), body(j.body), stationOf(j.body, p),
+                                                           j.stiffness, j.damping));
+      continue;
+    }
     if (j.type != "tmj") throw InputError("model: joint '" + j.name + "': unsupported type '" + j.type + "'");
-    if (j.unilateral || j.surface != "plane")
-      throw InputError("model: joint '" + j.name + "': unilateral and curved TMJ surfaces need the coupled step (not available yet)");
+    if (j.surface != "plane")
+      throw InputError("model: joint '" + j.name + "': the curved TMJ surface is not implemented (use \"plane\")");
     const UnitVec3 n(toSimTK(j.eminenceNormal));
+    if (j.unilateral) {
+      // The condyle may drop away from the eminence (below its plane) but not rise into it.
+      walls_.push_back(std::make_unique<UnilateralPlane>(forces, body(j.parent), stationOf(j.parent, j.condyle), UnitVec3(-n),
+                                                         body(j.body), stationOf(j.body, j.condyle), j.stiffness, j.damping));
+      continue;
+    }
     const double height = j.eminenceNormal.dot(j.condyle - restOrigin_.at(j.parent == "ground" ? "ground" : j.parent));
     joints_.push_back(Constraint::PointInPlane(updBody(j.parent), n, height, updBody(j.body), stationOf(j.body, j.condyle)));
   }

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "bodies/unilateral_plane.h"
 #include "src/core/model_file.h"
 
 namespace orosim::bodies {
@@ -38,12 +39,15 @@ class RigidSystem {
   const std::map<std::string, Marker>& markers() const { return markers_; }
   SimTK::Vec3 markerPosition(const SimTK::State& s, const std::string& name) const;
   const std::vector<SimTK::Constraint>& joints() const { return joints_; }
+  // Penalty walls: bite contacts and unilateral TMJs, in the order of the spec's joints.
+  const std::vector<std::unique_ptr<UnilateralPlane>>& walls() const { return walls_; }
 
  private:
   std::map<std::string, SimTK::MobilizedBody> bodies_;
   std::map<std::string, core::Vec3> restOrigin_;  // world position of each body frame at rest
   std::map<std::string, Marker> markers_;
   std::vector<SimTK::Constraint> joints_;
+  std::vector<std::unique_ptr<UnilateralPlane>> walls_;
 };
 
 inline SimTK::Vec3 toSimTK(const core::Vec3& v) { return SimTK::Vec3(v[0], v[1], v[2]); }

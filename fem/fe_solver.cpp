@@ -324,9 +324,10 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     if (nz) disp = std::max(disp, z_.lpNorm<Eigen::Infinity>());
     disp = std::max(disp, 1e-12 * length_);
     const bool small = solves > 0 && lastStep <= settings_.displacementTolerance * disp &&
-                       rn <= std::sqrt(settings_.residualTolerance) * r0;
+                       rn <= std::sqrt(rtolOverride_ > 0 ? rtolOverride_ : settings_.residualTolerance) * r0;
     const bool held = phiErr <= settings_.constraintTolerance;
-    if (held && (rn <= settings_.absoluteForceTolerance || (solves > 0 && rn <= settings_.residualTolerance * r0) || small)) {
+    const double rtol = rtolOverride_ > 0 ? rtolOverride_ : settings_.residualTolerance;
+    if (held && (rn <= settings_.absoluteForceTolerance || (solves > 0 && rn <= rtol * r0) || small)) {
       st.newtonIterations = solves;
       // Force and tangent at the converged state: the next step starts here.
       lastX_ = x;
@@ -413,7 +414,17 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
       m.setPenaltyBulkModulus(k);
     }
   } restore{model_, kappa0, lastX_};
+  // Inexact augmented Lagrangian: while the multipliers are still being updated the inner
+  // Newton solves stop at a loose tolerance (their solution is about to change anyway); once
+  // the volume tolerance is met, one tight solve with the final multipliers ends the step.
+  const double loose = std::max(settings_.residualTolerance, settings_.augmentedInnerTolerance);
+  bool tight = !hard || loose <= settings_.residualTolerance;
+  struct ResetTolerance {
+    double& r;
+    ~ResetTolerance() { r = 0; }
+  } resetTol{rtolOverride_};
   for (int aug = 0;; ++aug) {
+    rtolOverride_ = tight ? 0.0 : loose;
     const SolveStats s = newton(h, kind, x, xn, vn, Fn);
     total.newtonIterations += s.newtonIterations;
     total.factorizations += s.factorizations;
@@ -423,7 +434,11 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
     double err = 0;
     for (double j : jb) err = std::max(err, std::abs(j - 1));
     total.volumeError = err;
-    if (err <= model_.settings().volumeTolerance) break;
+    if (tight && err <= model_.settings().volumeTolerance) break;
+    if (err <= model_.settings().volumeTolerance) {
+      tight = true;  // converge the inner solve with these multipliers
+      continue;
+    }
     if (aug >= settings_.maxAugmentedIterations)
       throw NumericalError("FE solver: hard incompressibility not reached after " + std::to_string(aug) +
                            " augmented-Lagrangian iterations (max |Jbar - 1| = " + std::to_string(err) + ")");

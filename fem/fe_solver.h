@@ -23,6 +23,7 @@ struct SolverSettings {
   double displacementTolerance = 1e-9;  // last update relative to the displacement in the solve
   bool lineSearch = true;
   int maxAugmentedIterations = 30;  // hard incompressibility
+  double augmentedInnerTolerance = 1e-4;  // relative residual of the inner solves before the last (<= rtol: all tight)
   int maxRetries = 4;               // step halvings after an inversion or a diverging Newton
   bool reuseFactorization = false;  // modified Newton; refactorises when convergence slows
   double constraintTolerance = 1e-10;  // m: coupling position constraints at convergence
@@ -129,6 +130,7 @@ class FeSolver {
   Vector lastResidual_;
   double length_ = 1;
   double loadScale_ = 1;  // static load stepping: fraction of gravity applied
+  double rtolOverride_ = 0;  // inexact augmented-Lagrangian inner tolerance (0: settings')
   // Coupling: driven DOFs (3 per driven node), the full-pattern entries coupling free rows
   // to driven columns (value index, free row, driven column) and driven to driven, the trial
   // unknowns and multipliers, and the last Schur pieces.

@@ -143,6 +143,7 @@ CsvTable parseCsv(const std::string& text, const std::string& name) {
         throw reader.error(col + ": expected a finite number, found '" + fields[c].substr(0, 40) + "'");
     }
     t.rows.push_back(std::move(row));
+    t.rowLines.push_back(reader.lineNumber());
   }
   if (!haveHeader) throw InputError(name, reader.lineNumber(), "no header row (expected comma-separated column names)");
   return t;

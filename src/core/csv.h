@@ -12,6 +12,7 @@ struct CsvTable {
   std::vector<std::string> comments;       // comment text without the '#' (trimmed), in file order
   std::vector<std::string> columns;        // column names
   std::vector<std::vector<double>> rows;   // rows[r][c], every row has columns.size() values
+  std::vector<int> rowLines;               // source line of each row when parsed (for messages)
 
   std::size_t numRows() const { return rows.size(); }
   std::size_t numColumns() const { return columns.size(); }

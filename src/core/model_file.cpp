@@ -273,15 +273,28 @@ ModelSpec parseModelJson(const std::string& text, const std::string& src) {
   root.each("joints", [&](Obj& o) {
     JointSpec s;
     s.name = o.str("name");
-    s.type = o.oneOf("type", "tmj", {"tmj"});
+    s.type = o.oneOf("type", "tmj", {"tmj", "bite"});
     s.body = o.str("body");
     s.parent = o.str("parent", "ground");
-    s.condyle = o.vec3("condyle");
-    s.eminenceNormal = o.vec3("eminence_normal");
-    if (std::abs(s.eminenceNormal.norm() - 1) > 1e-6) o.fail("eminence_normal", "expected a unit vector");
-    s.eminenceAngleDeg = o.num("eminence_angle_deg", 40);
-    s.surface = o.oneOf("surface", "plane", {"plane", "curved"});
-    s.unilateral = o.boolean("unilateral", false);
+    if (s.type == "tmj") {
+      s.condyle = o.vec3("condyle");
+      s.eminenceNormal = o.vec3("eminence_normal");
+      if (std::abs(s.eminenceNormal.norm() - 1) > 1e-6) o.fail("eminence_normal", "expected a unit vector");
+      s.eminenceAngleDeg = o.num("eminence_angle_deg", 40);
+      s.surface = o.oneOf("surface", "plane", {"plane", "curved"});
+      s.unilateral = o.boolean("unilateral", false);
+    } else {
+      s.normal = o.vec3("normal");
+      if (std::abs(s.normal.norm() - 1) > 1e-6) o.fail("normal", "expected a unit vector");
+      if (!o.has("points") || !o.raw("points").is_array() || o.raw("points").empty())
+        o.fail("points", "expected a non-empty array of [x, y, z] contact points");
+      const json& pts = o.raw("points");
+      for (std::size_t i = 0; i < pts.size(); ++i) s.points.push_back(o.vec3At(pts[i], "points/" + std::to_string(i)));
+    }
+    s.stiffness = o.num("stiffness", 1e6);
+    if (!(s.stiffness > 0)) o.fail("stiffness", "expected a positive stiffness in N/m");
+    s.damping = o.num("damping", 0);
+    if (!(s.damping >= 0)) o.fail("damping", "expected a non-negative damping in N s/m");
     m.joints.push_back(s);
   });
   root.each("muscles", [&](Obj& o) {
@@ -435,11 +448,23 @@ std::string modelToJson(const ModelSpec& m) {
     j["bodies"].push_back(jb);
   }
   j["joints"] = json::array();
-  for (const auto& s : m.joints)
-    j["joints"].push_back({{"name", s.name}, {"type", s.type}, {"body", s.body}, {"parent", s.parent},
-                           {"condyle", vec(s.condyle)}, {"eminence_normal", vec(s.eminenceNormal)},
-                           {"eminence_angle_deg", s.eminenceAngleDeg}, {"surface", s.surface},
-                           {"unilateral", s.unilateral}});
+  for (const auto& s : m.joints) {
+    json js{{"name", s.name}, {"type", s.type}, {"body", s.body}, {"parent", s.parent}};
+    if (s.type == "tmj") {
+      js["condyle"] = vec(s.condyle);
+      js["eminence_normal"] = vec(s.eminenceNormal);
+      js["eminence_angle_deg"] = s.eminenceAngleDeg;
+      js["surface"] = s.surface;
+      js["unilateral"] = s.unilateral;
+    } else {
+      js["normal"] = vec(s.normal);
+      js["points"] = json::array();
+      for (const Vec3& p : s.points) js["points"].push_back(vec(p));
+    }
+    js["stiffness"] = s.stiffness;
+    js["damping"] = s.damping;
+    j["joints"].push_back(js);
+  }
   j["muscles"] = json::array();
   for (const auto& s : m.muscles) {
     json jm{{"name", s.name}, {"type", s.type}, {"origin", endpoint(s.origin)}, {"insertion", endpoint(s.insertion)}};

@@ -65,7 +65,11 @@ struct BodySpec {
 
 struct JointSpec {
   std::string name;
-  std::string type = "tmj";  // tmj (condyle on articular eminence)
+  // tmj: the condyle point slides on the articular eminence plane (bilateral: a constraint;
+  //      unilateral: it may drop away from the eminence, a penalty wall).
+  // bite: unilateral plane contacts (occlusion) for `points` of the body, each held on the
+  //      `normal` side of the plane through its rest position.
+  std::string type = "tmj";
   std::string body;          // the moving body
   std::string parent = "ground";
   Vec3 condyle = Vec3::Zero();          // condyle point, world, rest posture
@@ -73,6 +77,10 @@ struct JointSpec {
   double eminenceAngleDeg = 40;         // inclination to the occlusal plane
   std::string surface = "plane";        // plane or curved
   bool unilateral = false;
+  std::vector<Vec3> points;             // bite: contact points, world, rest posture
+  Vec3 normal = -Vec3::UnitZ();         // bite: unit normal towards the allowed side
+  double stiffness = 1e6;               // N/m, penalty walls (bite, unilateral tmj)
+  double damping = 0;                   // N s/m, penalty walls
 };
 
 struct MuscleEndpoint {

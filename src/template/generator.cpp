@@ -135,6 +135,21 @@ Template generateTemplate(const TemplateParams& p) {
     j.surface = "plane";
     M.joints.push_back(j);
   }
+  {
+    // Occlusion: the lower incisor and the first molars may not rise above their rest
+    // (teeth-together) height; the jaw opens freely.
+    core::JointSpec bite;
+    bite.name = "bite";
+    bite.type = "bite";
+    bite.body = "mandible";
+    bite.parent = "ground";
+    bite.normal = -Vec3::UnitZ();
+    const Vec3 inc = a.lowerIncisor;
+    const double S = a.p.scale, W = a.p.jawWidth;
+    bite.points = {lm(inc), lm(Vec3(inc[0] - 35 * S, 22 * S * W, inc[2])), lm(Vec3(inc[0] - 35 * S, -22 * S * W, inc[2]))};
+    bite.stiffness = 1e6;
+    M.joints.push_back(bite);
+  }
 
   M.muscles = makeJawMuscles(a);
   for (const std::string& g : tongueMuscleGroups()) {

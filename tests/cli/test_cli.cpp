@@ -96,10 +96,37 @@ TEST(Cli, SimulateWritesASeriesAndASummary) {
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
   EXPECT_EQ(j["steps"].get<int>(), 3);
-  EXPECT_GT(j["max_displacement_mm"].get<double>(), 0.01);  // GGP moves the tongue
+  EXPECT_GT(j["max_tongue_displacement_mm"].get<double>(), 0.01);  // GGP moves the tongue
   EXPECT_LE(j["max_element_volume_error"].get<double>(), 1e-3);
-  for (int i = 0; i <= 3; ++i) EXPECT_TRUE(std::filesystem::exists(dir / ("tongue_" + std::to_string(i) + ".vtu")));
-  EXPECT_TRUE(std::filesystem::exists(dir / "tongue.pvd"));
+  EXPECT_LT(j["max_constraint_error_m"].get<double>(), 1e-9);
+  for (int i = 0; i <= 3; ++i) {
+    EXPECT_TRUE(std::filesystem::exists(dir / ("tongue_" + std::to_string(i) + ".vtu")));
+    EXPECT_TRUE(std::filesystem::exists(dir / ("mandible_" + std::to_string(i) + ".vtp")));
+  }
+  for (const char* f : {"model.pvd", "markers.csv", "bodies.csv", "muscles.csv", "activations.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   EXPECT_EQ(run("simulate " + model + " --out " + dir.string() + " --activate GGP=2").code, 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, SimulateRejectsBadExcitationFiles) {
+  const auto dir = tmpDir("simulate-bad");
+  std::filesystem::create_directories(dir);
+  const std::string model = std::string(OROSIM_SOURCE_DIR) + "/data/template/model.json";
+  const std::filesystem::path csv = dir / "ex.csv";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"time_s,GGP,XYZ\n0,0,0\n", "'XYZ' is not an exciter"},
+      {"time_s,GGP\n0,0\n0.1,1.5\n", "ex.csv:3: column 'GGP': activation"},
+      {"time_s,GGP\n0,0\n0.1,0.2\n0.05,0.1\n", "ex.csv:4: time"},
+      {"time_s,GGP\n0,0\n0.1,nan\n", "ex.csv:3"},
+      {"GGP\n0.1\n", "no column 'time_s'"}};
+  for (const auto& [text, expect] : cases) {
+    std::ofstream(csv) << text;
+    const Result b = run("simulate " + model + " --out " + (dir / "run").string() + " --excitations " + csv.string() +
+                         " --duration 0.01");
+    EXPECT_EQ(b.code, 2) << text;
+    EXPECT_NE(b.out.find(expect), std::string::npos) << b.out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "run")) << "nothing is written for bad input";
+  }
   std::filesystem::remove_all(dir);
 }

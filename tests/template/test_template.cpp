@@ -248,8 +248,26 @@ TEST(TemplateMuscles, PeckParametersAndPlausibleLengths) {
   EXPECT_EQ(names, expected);
 }
 
+TEST(TemplateJoints, BiteContactsAtTheOcclusalHeight) {
+  // The lower incisor and two first-molar points, all at the rest (teeth-together) height
+  // of the lower incisor marker, allowed to move down only.
+  const core::ModelSpec& m = defaultTemplate().model;
+  const core::JointSpec* bite = nullptr;
+  for (const auto& j : m.joints)
+    if (j.type == "bite") bite = &j;
+  ASSERT_NE(bite, nullptr);
+  EXPECT_EQ(bite->body, "mandible");
+  ASSERT_EQ(bite->points.size(), 3u);
+  const core::Vec3 inc = m.body("mandible")->markers.front().position;
+  for (const core::Vec3& p : bite->points) EXPECT_NEAR(p[2], inc[2], 1e-12);
+  EXPECT_NEAR((bite->points[0] - inc).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(bite->points[1][1], -bite->points[2][1], 1e-12);  // symmetric molars
+  EXPECT_NEAR(bite->normal.dot(core::Vec3(0, 0, -1)), 1.0, 1e-12);
+}
+
 TEST(TemplateJoints, TmjEminenceInclination) {
   for (const auto& j : defaultTemplate().model.joints) {
+    if (j.type != "tmj") continue;
     EXPECT_NEAR(j.eminenceNormal.norm(), 1.0, 1e-12);
     const double tilt = std::acos(j.eminenceNormal[2]) * 180 / M_PI;
     EXPECT_NEAR(tilt, 40.0, 1e-9);

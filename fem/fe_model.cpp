@@ -257,7 +257,7 @@ double FeModel::elementForce(int e, const Vector& x, Eigen::Matrix<double, 3 * N
   const double p = lam + K * (Jb - 1);
   energy += lam * (v - V) + 0.5 * K * V * (Jb - 1) * (Jb - 1);
   fe += p * dv;
-  if (Ke) Ke->noalias() += (K / V) * dv * dv.transpose() + p * d2v;
+  if (Ke) Ke->noalias() += ((K + (inc == Incompressibility::Hard ? extraTangent_ : 0.0)) / V) * dv * dv.transpose() + p * d2v;
   return energy;
 }
 

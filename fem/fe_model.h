@@ -89,6 +89,9 @@ class FeModel {
   void updatePressureMultipliers(const std::vector<double>& volumeRatios);
   double penaltyBulkModulus() const { return kappa_; }
   void setPenaltyBulkModulus(double k) { kappa_ = k; }
+  // Hard incompressibility: an extra volumetric stiffness (Pa) in the tangent only, not in
+  // the force (for a linear response that stays isochoric as the multipliers would make it).
+  void setExtraVolumetricTangent(double k) { extraTangent_ = k; }
 
   const SparseMatrix& pattern() const { return pattern_; }  // zeros in the global pattern
   const SparseMatrix& massMatrix() const { return M_; }     // consistent mass, same pattern
@@ -119,6 +122,7 @@ class FeModel {
   std::unique_ptr<FibreMaterial> fibre_;
   FeSettings settings_;
   double kappa_ = 0;
+  double extraTangent_ = 0;
   std::vector<std::vector<QP>> qp_;
   std::vector<double> restVolume_;
   std::vector<FeBundle> bundles_;

@@ -192,6 +192,33 @@ void FeSolver::couplingDirection(const Vector& Rf, const Vector& rTot, const Vec
   dx = -y0 - Y_ * dz;
 }
 
+void FeSolver::relinearize(double penaltyScale) {
+  struct Reset {
+    FeModel& m;
+    ~Reset() { m.setExtraVolumetricTangent(0); }
+  } reset{model_};
+  model_.setExtraVolumetricTangent(model_.penaltyBulkModulus() * (penaltyScale - 1));
+  Vector f;
+  SparseMatrix K = model_.pattern(), A = model_.pattern();
+  model_.assemble(x_, &f, &K);
+  for (ForceTerm* t : terms_) t->add(x_, f, &K);
+  const double* kv = K.valuePtr();
+  const double* mv = model_.massMatrix().valuePtr();
+  const double* dv = Kn_.nonZeros() == A.nonZeros() ? Kn_.valuePtr() : nullptr;
+  double* av = A.valuePtr();
+  for (int k = 0; k < A.nonZeros(); ++k) av[k] = lastCm_ * mv[k] + lastCk_ * kv[k] + (dv ? lastCd_ * dv[k] : 0.0);
+  reduce(A);
+  if (!lin_.factorize(Aff_)) throw NumericalError("FE solver: the relinearised step system could not be factorised");
+  Afull_ = A;
+  if (coupling_) {
+    Vector rc(drivenDofs_.size()), r;
+    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) rc[k] = lastResidual_[drivenDofs_[k]];
+    Eigen::MatrixXd B;
+    coupling_->residual(rc, lambdaC_, &r, &B);
+    couplingSchur(A, coupling_->drivenJacobian(), B);
+  }
+}
+
 void FeSolver::solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, Vector* dz) const {
   const int nf = static_cast<int>(free_.size());
   Vector rff(nf);
@@ -203,8 +230,12 @@ void FeSolver::solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, V
     Eigen::MatrixXd G;
     coupling_->constraints(&phi0, &G);
     phi0.setZero();
-    // The bordered solve takes residuals: rhs = -(...), so pass the negated right-hand sides.
-    couplingDirection(-rff, -rz, phi0, G, dxf, *dz, lam);
+    // The driven rows of rf act on the coupling through J' (as the reactions do in its
+    // residual). The bordered solve takes residuals: pass the negated right-hand sides.
+    Vector rc(drivenDofs_.size());
+    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) rc[k] = rf[drivenDofs_[k]];
+    const Vector rzAll = rz + Jlast_.transpose() * rc;
+    couplingDirection(-rff, -rzAll, phi0, G, dxf, *dz, lam);
     const Vector dc = Jlast_ * *dz;
     for (std::size_t k = 0; k < drivenDofs_.size(); ++k) (*dx)[drivenDofs_[k]] = dc[k];
   } else {
@@ -343,6 +374,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       const double* dv = Kn_.valuePtr();
       double* av = A.valuePtr();
       for (int k = 0; k < A.nonZeros(); ++k) av[k] = cm * mv[k] + ck * kv[k] + cd * dv[k];
+      lastCm_ = cm, lastCk_ = ck, lastCd_ = cd;
       reduce(A);
       if (!lin_.factorize(Aff_)) throw Diverged{solves, rn};
       if (coupling_) couplingSchur(A, coupling_->drivenJacobian(), B);

@@ -60,10 +60,16 @@ class FeSolver {
   void setCoupling(BoundaryCoupling* c);
   BoundaryCoupling* coupling() const { return coupling_; }
   // Solves the last factorised coupled step system for a right-hand side (rf on all FE
-  // DOFs, only free rows used; rz on the coupling's unknowns): returns dx on all FE DOFs
+  // DOFs: free rows directly, driven rows through J' onto the coupling's unknowns; rz on
+  // the coupling's unknowns): returns dx on all FE DOFs
   // (driven rows from J dz, fixed rows 0) and dz. Constraints are held (G dz = 0). This is
   // the excitation response of the inverse controller.
   void solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, Vector* dz) const;
+  // Refactorises the last step's system at the current (converged) state, with the
+  // volumetric penalty scaled by `penaltyScale` (hard incompressibility: a stiff penalty
+  // makes the linear response nearly isochoric, as the converged multipliers make the
+  // step's). Later solveLastSystem calls use it; the next step refactorises as usual.
+  void relinearize(double penaltyScale = 1.0);
 
   // Extra configuration-dependent forces with their tangent (contact), evaluated at every
   // Newton iteration; the term must outlive the solver.
@@ -77,6 +83,19 @@ class FeSolver {
   const Vector& velocities() const { return v_; }
   double time() const { return t_; }
   void setState(const Vector& x, const Vector& v);
+  void setTime(double t) { t_ = t; }
+  // The last converged force and tangent (the next step's start-of-step damping tangent and
+  // trapezoidal force); saved with a state so a rerun of a step sees the same matrices.
+  struct Cache {
+    Vector x, f;
+    SparseMatrix K;
+  };
+  Cache cache() const { return {lastX_, lastF_, lastK_}; }
+  void setCache(const Cache& c) {
+    lastX_ = c.x;
+    lastF_ = c.f;
+    lastK_ = c.K;
+  }
   Vec3 position(int node) const { return x_.segment<3>(3 * node); }
 
   // One step of size h (substeps of h/2^k after inversions or divergence). Throws
@@ -130,7 +149,8 @@ class FeSolver {
   Vector lastResidual_;
   double length_ = 1;
   double loadScale_ = 1;  // static load stepping: fraction of gravity applied
-  double rtolOverride_ = 0;  // inexact augmented-Lagrangian inner tolerance (0: settings')
+  double rtolOverride_ = 0;
+  double lastCm_ = 0, lastCk_ = 1, lastCd_ = 0;  // the last system's A = cm M + ck K + cd Kn  // inexact augmented-Lagrangian inner tolerance (0: settings')
   // Coupling: driven DOFs (3 per driven node), the full-pattern entries coupling free rows
   // to driven columns (value index, free row, driven column) and driven to driven, the trial
   // unknowns and multipliers, and the last Schur pieces.

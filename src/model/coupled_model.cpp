@@ -96,6 +96,7 @@ StepStats CoupledModel::step(double h, const std::vector<double>& activations) {
   const auto start = std::chrono::steady_clock::now();
   setActivations(activations);
   const fem::SolveStats s = solver_->step(h);
+  lastStep_ = h;
   // The last reactions at the driven DOFs are the FE's forces on the attached nodes.
   const fem::Vector R = solver_->reactionForces();
   const std::vector<int>& dofs = solver_->constrainedDofs();
@@ -134,6 +135,71 @@ SimTK::Transform CoupledModel::bodyPose(const std::string& name) const {
 }
 
 SimTK::SpatialVec CoupledModel::reactionOn(const std::string& body) const { return coupling_->reactionOn(rigid_->body(body)); }
+
+CoupledModel::Snapshot CoupledModel::snapshot() const {
+  Snapshot s;
+  s.x = solver_->positions();
+  s.v = solver_->velocities();
+  s.t = solver_->time();
+  s.pressure = fe_->pressureMultipliers();
+  s.bodies = coupling_->saveState();
+  s.activations = activations_;
+  s.cache = solver_->cache();
+  return s;
+}
+
+void CoupledModel::restore(const Snapshot& s) {
+  solver_->setState(s.x, s.v);
+  solver_->setTime(s.t);
+  fe_->setPressureMultipliers(s.pressure);
+  coupling_->restoreState(s.bodies);
+  setActivations(s.activations);
+  solver_->setCache(s.cache);
+}
+
+Eigen::MatrixXd CoupledModel::excitationResponse() {
+  initialize();
+  const double h = lastStep_;
+  if (!(h > 0)) throw InputError("excitation response: take a step first (it linearises the last step)");
+  const bool trap = options_.solver.integrator == fem::Integrator::Trapezoidal;
+  const int nx = fe_->numDofs(), nu = state_.getNU(), ne = static_cast<int>(exciters_->size());
+  // Hard incompressibility: the step's multipliers made its response isochoric; a stiff
+  // penalty in the linearisation does the same for the response (measured: within 3 % of
+  // finite differences of whole steps, against ~25 % with the step's own penalty).
+  if (fe_->settings().incompressibility == fem::Incompressibility::Hard) solver_->relinearize(responsePenaltyScale_);
+  const fem::Vector x = solver_->positions();
+  const std::vector<double> a0 = activations_;
+  fem::Vector f0;
+  fe_->assemble(x, &f0, nullptr);
+  Eigen::VectorXd r0;
+  coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);
+  Eigen::MatrixXd H(nx + nu, ne);
+  const double delta = 1e-3;
+  for (int k = 0; k < ne; ++k) {
+    // Forces are affine in each activation (active fibre stress and activation stiffening
+    // scale with it), so a one-sided difference is exact up to round-off; step away from
+    // the bound.
+    std::vector<double> a = a0;
+    const double d = a0[k] + delta <= 1.0 ? delta : -delta;
+    a[k] += d;
+    exciters_->apply(a, fe_.get(), &state_, muscles_);
+    fem::Vector f1;
+    fe_->assemble(x, &f1, nullptr);
+    Eigen::VectorXd r1;
+    coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r1, nullptr);
+    exciters_->apply(a0, fe_.get(), &state_, muscles_);
+    // dR/da: the FE residual holds f (backward Euler) or f/2 (trapezoidal).
+    const fem::Vector dRf = (trap ? 0.5 : 1.0) * (f1 - f0) / d;
+    const Eigen::VectorXd dRz = (r1 - r0) / d;
+    fem::Vector dx, dz;
+    solver_->solveLastSystem(-dRf, -dRz, &dx, &dz);
+    const double c = (trap ? 2.0 : 1.0) / h;
+    H.col(k).head(nx) = c * dx;
+    H.col(k).tail(nu) = c * dz;
+  }
+  coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);  // leaves the state as it was
+  return H;
+}
 
 double CoupledModel::energy() const {
   rigid_->system.realize(state_, SimTK::Stage::Dynamics);

@@ -76,6 +76,25 @@ class CoupledModel {
   void setActivations(const std::vector<double>& a);
   double time() const { return solver_->time(); }
 
+  // The whole mechanical state (FE positions, velocities, pressure multipliers, bodies,
+  // activations, time), to go back to: e.g. to try a step with other activations.
+  struct Snapshot {
+    fem::Vector x, v;
+    double t = 0;
+    std::vector<double> pressure, bodies, activations;
+    fem::FeSolver::Cache cache;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& s);
+
+  // Linearisation of the last step: column k is the change of the end-of-step velocities
+  // per unit activation of exciter k (rows: the FE DOFs, 3 per node, then the body
+  // mobilities u), from the step's factorised system (one bordered back-solve per exciter;
+  // pressure multipliers held). This is H of the inverse controller.
+  Eigen::MatrixXd excitationResponse();
+  void setResponsePenaltyScale(double s) { responsePenaltyScale_ = s; }
+  int numVelocities() const { return fe_->numDofs() + state_.getNU(); }
+
   // Outputs.
   SimTK::Vec3 markerPosition(const std::string& name) const;
   SimTK::Vec3 markerVelocity(const std::string& name) const;
@@ -105,6 +124,8 @@ class CoupledModel {
   CoupledOptions options_;
   core::TriMesh palate_;
   bool initialized_ = false;
+  double lastStep_ = 0;
+  double responsePenaltyScale_ = 100;
 };
 
 }  // namespace orosim::model

@@ -55,6 +55,7 @@ class RigidCoupling : public fem::BoundaryCoupling {
   // moment about it, world frame) = the sum of the nodal forces -Rc and their moments.
   const std::vector<NodeAttachment>& attachments() const { return nodes_; }
   void setReactions(const Eigen::VectorXd& Rc) { lastRc_ = Rc; }
+  const Eigen::VectorXd& reactions() const { return lastRc_; }
   SimTK::SpatialVec reactionOn(const SimTK::MobilizedBody& b) const;
   // Constraint multipliers of the last step (Simbody's sign: G' lambda is the constraint
   // force in the body equations' residual).

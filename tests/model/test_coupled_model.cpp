@@ -2,6 +2,8 @@
 // constraint accuracy, stiff user forces, time accuracy and energy.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "src/core/model_loader.h"
 #include "src/model/coupled_model.h"
 
@@ -167,4 +169,56 @@ TEST(CoupledModel, TrapezoidalConservesTheCoupledEnergy) {
   std::printf("coupled trapezoidal: E0 = %.4g J, max |E - E0| / E0 = %.3g over 0.3 s\n", E0, worst / E0);
   EXPECT_GT(E0, 0);
   EXPECT_LT(worst / E0, 0.01);
+}
+
+namespace {
+// Column-wise relative difference between H from the factorised step system and finite
+// differences of whole nonlinear steps rerun from the same state with one exciter raised.
+std::map<std::string, double> responseErrors(const std::string& incompressibility) {
+  core::LoadedModel L = templateModel();
+  for (auto& c : L.spec.components) c.material.incompressibility = incompressibility;
+  model::CoupledModel m(L);
+  const auto a = activation(m, {{"GGP", 0.2}, {"SL", 0.1}, {"AT", 0.05}, {"AD", 0.05}});
+  for (int i = 0; i < 2; ++i) m.step(0.01, a);
+  const model::CoupledModel::Snapshot s0 = m.snapshot();
+  m.step(0.01, a);
+  const Eigen::MatrixXd H = m.excitationResponse();
+  auto velocities = [&]() {
+    Eigen::VectorXd v(m.numVelocities());
+    v.head(m.tongue().numDofs()) = m.solver().velocities();
+    for (int i = 0; i < m.state().getNU(); ++i) v[m.tongue().numDofs() + i] = m.state().getU()[i];
+    return v;
+  };
+  const Eigen::VectorXd v0 = velocities();
+  const double d = 0.002;
+  std::map<std::string, double> out;
+  for (const char* name : {"GGP", "HG", "SL", "AD", "AT"}) {
+    const int k = m.exciters().index(name);
+    m.restore(s0);
+    std::vector<double> ak = a;
+    ak[k] += d;
+    m.step(0.01, ak);
+    const Eigen::VectorXd fd = (velocities() - v0) / d;
+    out[name] = (H.col(k) - fd).norm() / fd.norm();
+    std::printf("%s incompressibility: H column %-4s |H| = %.4g, |FD| = %.4g, relative difference %.3g\n",
+                incompressibility.c_str(), name, H.col(k).norm(), fd.norm(), out[name]);
+    EXPECT_GT(fd.norm(), 1e-3) << name;
+  }
+  return out;
+}
+}  // namespace
+
+TEST(CoupledModel, ExcitationResponseIsTheLinearisationOfTheStep) {
+  // Soft incompressibility: H is the exact linearisation (differences are FD truncation).
+  for (const auto& [name, err] : responseErrors("soft")) EXPECT_LT(err, 0.02) << name;
+}
+
+TEST(CoupledModel, ExcitationResponseWithHardIncompressibility) {
+  // Hard incompressibility: the step's augmented-Lagrangian multiplier updates are not in
+  // the linearisation, which holds them; the jaw exciters stay within 5 %, the tongue
+  // exciters within ~30 % (measured 10-29 %); the inverse controller's QP / forward-step
+  // iteration corrects the rest. These bounds guard what is reached.
+  const auto e = responseErrors("element");
+  for (const char* jaw : {"AD", "AT"}) EXPECT_LT(e.at(jaw), 0.05) << jaw;
+  for (const char* tongue : {"GGP", "HG", "SL"}) EXPECT_LT(e.at(tongue), 0.35) << tongue;
 }

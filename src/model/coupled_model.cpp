@@ -110,6 +110,7 @@ StepStats CoupledModel::step(double h, const std::vector<double>& activations) {
   out.newtonIterations = s.newtonIterations;
   out.factorizations = s.factorizations;
   out.retries = s.retries;
+  out.augmentedIterations = s.augmentedIterations;
   out.residual = s.residual;
   out.volumeError = s.volumeError;
   out.constraintError = constraintError();

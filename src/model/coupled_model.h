@@ -36,7 +36,7 @@ struct CoupledOptions {
 };
 
 struct StepStats {
-  int newtonIterations = 0, factorizations = 0, retries = 0;
+  int newtonIterations = 0, factorizations = 0, retries = 0, augmentedIterations = 0;
   double residual = 0;
   double volumeError = 0;
   double constraintError = 0;  // max |phi| of the TMJ (and user) constraints after the step, m

@@ -1,6 +1,8 @@
 // The orosim program as a user runs it: help, version, exit codes, template and inspect.
 #include <gtest/gtest.h>
 
+#include "src/core/csv.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -103,8 +105,23 @@ TEST(Cli, SimulateWritesASeriesAndASummary) {
     EXPECT_TRUE(std::filesystem::exists(dir / ("tongue_" + std::to_string(i) + ".vtu")));
     EXPECT_TRUE(std::filesystem::exists(dir / ("mandible_" + std::to_string(i) + ".vtp")));
   }
-  for (const char* f : {"model.pvd", "markers.csv", "bodies.csv", "muscles.csv", "activations.csv"})
+  for (const char* f : {"model.pvd", "markers.csv", "bodies.csv", "muscles.csv", "activations.csv", "area_function.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  // The skinned airway's area function: 20 positive areas per step (plus the start), and the
+  // acoustics reads the run: a neutral-like F1 from the template's tract.
+  const orosim::core::CsvTable areas = orosim::core::readCsv((dir / "area_function.csv").string());
+  ASSERT_EQ(areas.numRows(), 4u);
+  ASSERT_EQ(areas.numColumns(), 21u);
+  for (const auto& row : areas.rows)
+    for (std::size_t c = 1; c < row.size(); ++c) EXPECT_GT(row[c], 10.0) << "plane " << c;
+  const auto ac = tmpDir("simulate-acoustics");
+  const Result a = run("acoustics --run " + dir.string() + " --out " + ac.string() + " --duration 0.1");
+  ASSERT_EQ(a.code, 0) << a.out;
+  const orosim::core::CsvTable f = orosim::core::readCsv((ac / "formants.csv").string());
+  const double f1 = f.rows.front()[f.column("F1_tf_hz")];
+  EXPECT_GT(f1, 400);
+  EXPECT_LT(f1, 700);
+  std::filesystem::remove_all(ac);
   EXPECT_EQ(run("simulate " + model + " --out " + dir.string() + " --activate GGP=2").code, 2);
   std::filesystem::remove_all(dir);
 }

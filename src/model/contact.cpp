@@ -5,7 +5,9 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Simple_cartesian.h>
 
-#include <list>
+#include <algorithm>
+#include <array>
+#include <map>
 
 #include "src/core/error.h"
 
@@ -23,29 +25,44 @@ using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 struct PalateContact::Tree {
   std::vector<Triangle> triangles;
   std::vector<fem::Vec3> normals;
+  std::vector<std::vector<std::pair<fem::Vec3, fem::Vec3>>> rims;  // per face: its edges on the sheet's boundary
   ::orosim::model::Tree tree;
 };
 
 PalateContact::PalateContact(const fem::FeModel& body, const core::TriMesh& palate, double stiffness)
     : tree_(std::make_unique<Tree>()), k_(stiffness > 0 ? stiffness : 1e4) {
   if (palate.faces.empty()) throw InputError("contact: the palate surface has no faces");
+  std::map<std::pair<int, int>, int> edgeUse;
+  for (const auto& f : palate.faces)
+    for (int k = 0; k < 3; ++k) ++edgeUse[std::minmax(f[k], f[(k + 1) % 3])];
   for (const auto& f : palate.faces) {
     const fem::Vec3 &a = palate.vertices[f[0]], &b = palate.vertices[f[1]], &c = palate.vertices[f[2]];
     const fem::Vec3 n = (b - a).cross(c - a);
     if (!(n.norm() > 0)) continue;  // degenerate face: no normal, no contact
     tree_->triangles.emplace_back(Point(a[0], a[1], a[2]), Point(b[0], b[1], b[2]), Point(c[0], c[1], c[2]));
     tree_->normals.push_back(n.normalized());
+    std::vector<std::pair<fem::Vec3, fem::Vec3>> rim;
+    for (int k = 0; k < 3; ++k)
+      if (edgeUse[std::minmax(f[k], f[(k + 1) % 3])] == 1) rim.emplace_back(palate.vertices[f[k]], palate.vertices[f[(k + 1) % 3]]);
+    tree_->rims.push_back(rim);
   }
   tree_->tree.insert(tree_->triangles.cbegin(), tree_->triangles.cend());
   tree_->tree.accelerate_distance_queries();
-  // Surface nodes of the body: boundarySurface() keeps the used nodes in their original order.
+  // Surface nodes of the body: the vertices of its boundary surface, matched back to node
+  // ids by their (exactly copied) coordinates.
   const core::TriMesh surf = body.mesh().boundarySurface();
-  std::size_t j = 0;
-  for (int n = 0; n < body.numNodes() && j < surf.vertices.size(); ++n)
-    if (body.mesh().nodes[n] == surf.vertices[j]) {
-      nodes_.push_back(n);
-      ++j;
-    }
+  std::map<std::array<double, 3>, int> id;
+  for (int n = 0; n < body.numNodes(); ++n) {
+    const fem::Vec3& X = body.mesh().nodes[n];
+    id.emplace(std::array<double, 3>{X[0], X[1], X[2]}, n);
+  }
+  for (const fem::Vec3& v : surf.vertices) {
+    auto it = id.find({v[0], v[1], v[2]});
+    if (it == id.end()) throw InputError("contact: a boundary vertex is not a node of the FE body");
+    nodes_.push_back(it->second);
+  }
+  std::sort(nodes_.begin(), nodes_.end());
+  nodes_.erase(std::unique(nodes_.begin(), nodes_.end()), nodes_.end());
   // Value indices of each surface node's diagonal 3x3 block in the pattern.
   const fem::SparseMatrix& P = body.pattern();
   for (int n : nodes_) {
@@ -67,12 +84,20 @@ bool PalateContact::gap(const fem::Vec3& p, double* g, fem::Vec3* n) const {
   const auto hit = tree_->tree.closest_point_and_primitive(Point(p[0], p[1], p[2]));
   const fem::Vec3 c(hit.first.x(), hit.first.y(), hit.first.z());
   const std::size_t face = static_cast<std::size_t>(hit.second - tree_->triangles.cbegin());
-  *n = tree_->normals[face];
-  *g = (p - c).dot(*n);
-  // Behind the sheet only when the closest point lies (nearly) straight along the normal:
-  // a node beside the sheet's rim is not inside it.
-  const double lateral = ((p - c) - *g * *n).norm();
-  return *g < 0 && -*g <= maxDepth_ && lateral <= 0.5 * std::abs(*g) + 1e-9;
+  const fem::Vec3 d = p - c;
+  const double dist = d.norm();
+  // Behind the sheet when on the back side of the closest face...
+  if (!(d.dot(tree_->normals[face]) < 0) || dist > maxDepth_) return false;
+  // ...and not beside it: a closest point on the sheet's rim means the node is outside.
+  for (const auto& [a, b] : tree_->rims[face]) {
+    const fem::Vec3 e = b - a;
+    const double t = std::clamp((c - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+    if ((a + t * e - c).norm() <= 1e-12 + 1e-9 * e.norm()) return false;
+  }
+  // Push along the distance gradient (continuous across faces, unlike the face normals).
+  *g = -dist;
+  *n = dist > 0 ? fem::Vec3(-d / dist) : tree_->normals[face];
+  return true;
 }
 
 ContactReport PalateContact::measure(const fem::Vector& x) const {

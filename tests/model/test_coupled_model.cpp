@@ -5,6 +5,7 @@
 #include <map>
 
 #include "src/core/model_loader.h"
+#include "src/model/contact.h"
 #include "src/model/coupled_model.h"
 
 using namespace orosim;
@@ -221,4 +222,32 @@ TEST(CoupledModel, ExcitationResponseWithHardIncompressibility) {
   const auto e = responseErrors("element");
   for (const char* jaw : {"AD", "AT"}) EXPECT_LT(e.at(jaw), 0.05) << jaw;
   for (const char* tongue : {"GGP", "HG", "SL"}) EXPECT_LT(e.at(tongue), 0.35) << tongue;
+}
+
+TEST(CoupledModel, PalateContactKeepsTheTongueOutWhenOnAndReportsPenetrationWhenOff) {
+  // The palate lowered 12.5 mm, about 0.35 mm into the dorsum: with contact on, the step pushes the tongue out
+  // (no node deeper than 0.1 mm after 0.1 s); with it off, the penetration stays and is
+  // reported by the same measure.
+  core::LoadedModel L = templateModel();
+  for (core::Vec3& v : L.surfaces.at("palate").vertices) v[2] -= 0.0125;
+  // No gravity: without contact the tongue stays where it is.
+  model::CoupledOptions on, offOpt;
+  on.contact = true;
+  on.gravity = offOpt.gravity = core::Vec3::Zero();
+  model::CoupledModel mOn(L, on);
+  const auto a = activation(mOn, {{"AT", 0.03}, {"SM", 0.03}});
+  for (int i = 0; i < 10; ++i) mOn.step(0.01, a);
+  const model::ContactReport r = mOn.contact()->measure(mOn.solver().positions());
+  model::CoupledModel mOff(L, offOpt);
+  for (int i = 0; i < 10; ++i) mOff.step(0.01, a);
+  const model::ContactReport off = mOn.contact()->measure(mOff.solver().positions());
+  const model::ContactReport start = mOn.contact()->measure(mOn.tongue().restPositions());
+  std::printf("lowered palate: %d surface nodes, rest penetration %.2f mm at %d nodes; after 0.1 s on: %.4f mm at %d "
+              "nodes (%.3g N), off: %.2f mm\n",
+              static_cast<int>(mOn.contact()->surfaceNodes().size()), start.maxPenetration * 1e3, start.activeNodes,
+              r.maxPenetration * 1e3, r.activeNodes, mOn.contact()->lastReport().totalForce, off.maxPenetration * 1e3);
+  EXPECT_GT(mOn.contact()->surfaceNodes().size(), 300u);  // every boundary node of the hex tongue
+  EXPECT_GT(start.maxPenetration, 3e-4);
+  EXPECT_LT(r.maxPenetration, 1e-4);
+  EXPECT_GT(off.maxPenetration, 3e-4);
 }

@@ -1,0 +1,40 @@
+// The fast opt-in solver of the inverse QP: a projected Newton method for dense
+// box-constrained convex QPs (after Bertsekas 1982). Each iteration splits the variables
+// into a binding set (within eps of a bound with the gradient pushing outwards) and a free
+// set, takes a Newton step on the free set (Cholesky of Q_FF) and a diagonally scaled
+// gradient step on the binding set, and searches along the projection arc P(x + t d) with
+// an Armijo test. Once the optimal active set is identified the full step lands on the
+// minimiser of that face, so it terminates exactly on the KKT conditions:
+//   free: |g_i| <= tol,  at lower: g_i >= -tol,  at upper: g_i <= tol,   g = Qa + c,
+// with tol = tolerance * max(1, ||c||_inf, max_i Q_ii). Deterministic. Not thread-safe (it
+// keeps work buffers): use one solver per thread.
+#pragma once
+#include "inverse/qp.h"
+
+namespace orosim::inverse {
+
+struct BoxQpOptions {
+  double tolerance = 1e-10;    // relative KKT tolerance (see above)
+  int maxIterations = 200;     // Newton iterations
+  double activeEpsilon = 1e-3; // upper limit of the binding-set width eps (variable units)
+};
+
+class ProjectedNewtonQpSolver {
+ public:
+  explicit ProjectedNewtonQpSolver(const BoxQpOptions& options = {}) : options_(options) {}
+
+  // Validates qp (validateBoxQp), then solves it from a0 (size n, clipped into the box) or,
+  // when a0 is empty, from the projection of 0. Returns converged = true with status
+  // "Converged"; throws NumericalError when the iteration limit is reached or the line
+  // search fails (the message gives the KKT residual reached).
+  QpResult solve(const BoxQp& qp, const Eigen::VectorXd& a0 = Eigen::VectorXd());
+
+ private:
+  BoxQpOptions options_;
+  Eigen::MatrixXd qff_;
+  Eigen::VectorXd g_, d_, x_, trial_, rhs_;
+  Eigen::VectorXi free_, isFree_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+};
+
+}  // namespace orosim::inverse

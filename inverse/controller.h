@@ -1,0 +1,85 @@
+// The inverse controller (the seeds' tracking controller): per time step, the exciter
+// activations 0 <= a <= 1 that make the model's tracked points follow their measured
+// trajectories, from a quadratic program on the coupled step's linearisation
+//   min_a  wm/2 ||W (v* - v(a0) - H (a - a0))||^2 + wa/2 ||a||^2 + wd/2 ||(a - a_prev)/h||^2
+// with v* = v_target + (x_target - x) / T (chase control), H the response of the targets'
+// velocities to the activations, iterated with forward steps of the whole system until the
+// activations settle ("iterating between inverse and forward dynamics").
+#pragma once
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fem/embedded_point.h"
+#include "src/model/coupled_model.h"
+
+namespace orosim::inverse {
+
+using Vec3 = Eigen::Vector3d;
+
+struct Target {
+  enum class Kind { Tissue, Marker };
+  std::string name;
+  Kind kind = Kind::Tissue;
+  std::unique_ptr<fem::EmbeddedPoint> point;  // Tissue: a material point of the tongue
+  std::string marker;                         // Marker: a body marker of the model
+  double weight = 1;
+};
+
+// Target positions over time (m), one row per time, one column per target; linear in time.
+struct Trajectories {
+  std::vector<double> times;
+  std::vector<std::vector<Vec3>> positions;  // [time][target]
+  Vec3 position(std::size_t target, double t) const;
+  Vec3 velocity(std::size_t target, double t) const;  // slope of the segment containing t
+};
+
+enum class QpSolver { Ipopt, BoxQp };
+
+struct ControllerSettings {
+  double trackingWeight = 1.0;       // wm (normalised, see docs/inverse.md)
+  double activationWeight = 1e-4;    // wa
+  double dampingWeight = 1e-7;       // wd (on the activation rate, s^2); with wm normalised
+                                     // (n / ||W H||_F^2) the three terms are comparable
+                                     // whatever the length unit (docs/inverse.md)
+  double chaseTime = 0.01;           // T, s
+  int maxIterations = 4;             // QP / forward-step iterations per step
+  double tolerance = 1e-3;           // max |a change| between iterations
+  QpSolver solver = QpSolver::Ipopt;
+};
+
+struct ControllerStep {
+  double time = 0;
+  std::vector<double> activations;
+  int iterations = 0;
+  double trackingError = 0;  // RMS distance of the targets to their trajectories after the step, m
+  double maxError = 0;
+};
+
+class InverseController {
+ public:
+  // The model must be initialised; targets and trajectories must agree in number.
+  InverseController(model::CoupledModel& m, std::vector<Target> targets, Trajectories trajectories,
+                    ControllerSettings settings = {});
+  ~InverseController();
+  // One controlled step of size h from the model's current state.
+  ControllerStep step(double h);
+  const std::vector<Target>& targets() const { return targets_; }
+  // Current positions of the targets (m).
+  std::vector<Vec3> targetPositions() const;
+
+ private:
+  Eigen::MatrixXd targetJacobian() const;  // d v_targets / d v_model (3 per target x numVelocities)
+  Eigen::VectorXd targetVelocities() const;
+
+  model::CoupledModel& m_;
+  std::vector<Target> targets_;
+  Trajectories traj_;
+  ControllerSettings s_;
+  std::vector<double> aPrev_;
+  struct Solvers;
+  std::unique_ptr<Solvers> solvers_;
+};
+
+}  // namespace orosim::inverse

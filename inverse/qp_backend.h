@@ -1,0 +1,24 @@
+// The controller's QP step: forms the tracking QP (normalised tracking weight, see
+// docs/inverse.md) and solves it with the chosen solver, warm-started at the current
+// activations; solvers are kept between steps.
+#pragma once
+#include <memory>
+
+#include "inverse/box_qp.h"
+#include "inverse/ipopt_qp.h"
+#include "inverse/qp.h"
+
+namespace orosim::inverse {
+
+enum class QpSolver;
+
+struct QpBackend {
+  QpSolver solver;
+  std::unique_ptr<IpoptQpSolver> ipopt;
+  std::unique_ptr<ProjectedNewtonQpSolver> boxqp;
+  // H: target-velocity response (m x n); b: velocity to supply; w: per-row weights.
+  Eigen::VectorXd solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, const Eigen::VectorXd& w, double wm,
+                        double wa, double wd, double h, const Eigen::VectorXd& aPrev, const Eigen::VectorXd& a0);
+};
+
+}  // namespace orosim::inverse

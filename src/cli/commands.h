@@ -15,5 +15,6 @@ Command addTemplateCommand(CLI::App& app);
 Command addInspectCommand(CLI::App& app);
 Command addSimulateCommand(CLI::App& app);
 Command addAcousticsCommand(CLI::App& app);
+Command addInverseCommand(CLI::App& app);
 
 }  // namespace orosim::cli

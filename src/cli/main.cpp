@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       orosim::cli::addInspectCommand(app),
       orosim::cli::addSimulateCommand(app),
       orosim::cli::addAcousticsCommand(app),
+      orosim::cli::addInverseCommand(app),
   };
   try {
     app.parse(argc, argv);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "src/core/csv.h"
+#include "src/core/io_vtk.h"
 
 #include <array>
 #include <cstdio>
@@ -145,5 +146,46 @@ TEST(Cli, SimulateRejectsBadExcitationFiles) {
     EXPECT_NE(b.out.find(expect), std::string::npos) << b.out;
     EXPECT_FALSE(std::filesystem::exists(dir / "run")) << "nothing is written for bad input";
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, InverseTracksTargetsFromASimulation) {
+  // Targets taken from a forward run (tongue dorsum nodes from its VTU series, the incisor
+  // from markers.csv), then the inverse from rest must follow them.
+  const auto dir = tmpDir("inverse");
+  std::filesystem::create_directories(dir);
+  const std::string model = std::string(OROSIM_SOURCE_DIR) + "/data/template/model.json";
+  const Result r = run("simulate " + model + " --out " + (dir / "sim").string() +
+                       " --activate GGP=0.3 --ramp 0.05 --duration 0.05 --step 0.01");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const orosim::core::CsvTable markers = orosim::core::readCsv((dir / "sim" / "markers.csv").string());
+  std::ofstream csv(dir / "targets.csv");
+  csv.precision(17);
+  csv << "# unit: mm\ntime_s";
+  const std::vector<int> nodes = {533, 536, 540, 450, 620};
+  for (int n : nodes) csv << ",n" << n << "_x,n" << n << "_y,n" << n << "_z";
+  csv << ",marker:lower_incisor_x,marker:lower_incisor_y,marker:lower_incisor_z\n";
+  for (int i = 0; i <= 5; ++i) {
+    std::string unit;
+    const orosim::core::VolumeMesh m = orosim::core::readVtu((dir / "sim" / ("tongue_" + std::to_string(i) + ".vtu")).string(), &unit);
+    csv << markers.rows[i][0];
+    for (int n : nodes) csv << "," << m.nodes[n][0] << "," << m.nodes[n][1] << "," << m.nodes[n][2];
+    for (const char* q : {"lower_incisor_x", "lower_incisor_y", "lower_incisor_z"}) csv << "," << markers.rows[i][markers.column(q)];
+    csv << "\n";
+  }
+  csv.close();
+  const Result inv = run("inverse " + model + " --targets " + (dir / "targets.csv").string() + " --out " +
+                         (dir / "inv").string() + " --qp boxqp");
+  ASSERT_EQ(inv.code, 0) << inv.out;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "inv" / "summary.json"));
+  EXPECT_EQ(j["steps"].get<int>(), 5);
+  EXPECT_LT(j["tracking_error_mean_mm"].get<double>(), 0.1);
+  const orosim::core::CsvTable acts = orosim::core::readCsv((dir / "inv" / "activations.csv").string());
+  EXPECT_NEAR(acts.rows.back()[acts.column("GGP")], 0.3, 0.05);
+  // A target outside the tongue is an input error naming the target.
+  std::ofstream(dir / "bad.csv") << "time_s,p_x,p_y,p_z\n0,100,0,0\n0.01,100,0,0\n";
+  const Result bad = run("inverse " + model + " --targets " + (dir / "bad.csv").string() + " --out " + (dir / "inv2").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("target 'p'"), std::string::npos) << bad.out;
   std::filesystem::remove_all(dir);
 }

@@ -3,6 +3,8 @@
 // a bad file exits 2 naming its line and writes nothing.
 #include <gtest/gtest.h>
 
+#include "tests/cli/cli_test_util.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -12,27 +14,9 @@
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result runOrosim(const std::string& args) {
-  const std::string cmd = std::string(OROSIM_BINARY_DIR) + "/bin/orosim " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
-}
-
-std::filesystem::path freshDir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("orosim_cli_" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+using orosim::clitest::Result;
+Result runOrosim(const std::string& args) { return orosim::clitest::run(args); }
+std::filesystem::path freshDir(const std::string& name) { return orosim::clitest::scratchDir(name, true); }
 
 // Column `name` of a CSV written by orosim (comments '#', one header row).
 std::vector<double> column(const std::filesystem::path& file, const std::string& name) {

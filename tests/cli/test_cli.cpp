@@ -1,6 +1,8 @@
 // The orosim program as a user runs it: help, version, exit codes, template and inspect.
 #include <gtest/gtest.h>
 
+#include "tests/cli/cli_test_util.h"
+
 #include "src/core/csv.h"
 #include "src/core/io_vtk.h"
 
@@ -13,26 +15,9 @@
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(OROSIM_BINARY_DIR) + "/bin/orosim " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
-}
-
-std::filesystem::path tmpDir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("orosim_cli_" + name);
-  std::filesystem::remove_all(d);
-  return d;
-}
+using orosim::clitest::Result;
+using orosim::clitest::run;
+std::filesystem::path tmpDir(const std::string& name) { return orosim::clitest::scratchDir(name, false); }
 
 }  // namespace
 

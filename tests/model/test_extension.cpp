@@ -4,6 +4,8 @@
 // one shown in docs/extending.md (a test below checks the two are identical).
 #include <gtest/gtest.h>
 
+#include "tests/model/model_test_util.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -130,10 +132,7 @@ using namespace orosim;
 using SimTK::Vec3;
 
 namespace {
-const core::LoadedModel& templateModel() {
-  static const core::LoadedModel L = core::loadModel(std::string(OROSIM_SOURCE_DIR) + "/data/template/model.json");
-  return L;
-}
+using modeltest::templateModel;
 
 Vec3 inGround(const SimTK::MobilizedBody& b, const SimTK::State& s, const Vec3& station) {
   const SimTK::Transform X = b.getBodyTransform(s);  // body frame in Ground

@@ -32,26 +32,15 @@
 #include "src/core/model_loader.h"
 #include "src/model/contact.h"
 #include "src/model/coupled_model.h"
+#include "tests/model/model_test_util.h"
 
 using namespace orosim;
 using SimTK::Vec3;
 
 namespace {
 
-const core::LoadedModel& templateModel() {
-  static const core::LoadedModel L = core::loadModel(std::string(OROSIM_SOURCE_DIR) + "/data/template/model.json");
-  return L;
-}
-
-std::vector<double> activation(const model::CoupledModel& m, const std::vector<std::pair<std::string, double>>& on) {
-  std::vector<double> a(m.exciters().size(), 0.0);
-  for (const auto& [name, v] : on) {
-    const int k = m.exciters().index(name);
-    EXPECT_GE(k, 0) << name;
-    if (k >= 0) a[k] = v;
-  }
-  return a;
-}
+using modeltest::activation;
+using modeltest::templateModel;
 
 double seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,6 +1,7 @@
 #include "inverse/controller.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "inverse/qp_backend.h"
@@ -106,19 +107,30 @@ ControllerStep InverseController::step(double h) {
   const model::CoupledModel::Snapshot start = m_.snapshot();
   std::vector<double> a = aPrev_;
   ControllerStep out;
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  auto forward = [&](const std::vector<double>& act) {
+    const auto t = Clock::now();
+    out.factorizations += m_.step(h, act).factorizations;
+    out.forwardSeconds += since(t);
+  };
   for (int it = 0;; ++it) {
     if (it > 0) m_.restore(start);
-    m_.step(h, a);
+    forward(a);
     ++out.iterations;
     if (it + 1 >= s_.maxIterations) break;
     // Linear model of the target velocities around a: v(a') = v(a) + A (a' - a).
+    auto t = Clock::now();
     const Eigen::MatrixXd A = targetJacobian() * m_.excitationResponse();
     const Eigen::VectorXd va = targetVelocities();
+    out.linearisationSeconds += since(t);
+    t = Clock::now();
     const Eigen::VectorXd a0 = Eigen::Map<const Eigen::VectorXd>(a.data(), ne);
     const Eigen::VectorXd b = vstar - va + A * a0;
     const Eigen::VectorXd ap = Eigen::Map<const Eigen::VectorXd>(aPrev_.data(), ne);
     const Eigen::VectorXd an =
         solvers_->backend.solve(A, b, w, s_.trackingWeight, s_.activationWeight, s_.dampingWeight, h, ap, a0);
+    out.qpSeconds += since(t);
     const double change = (an - a0).lpNorm<Eigen::Infinity>();
     std::vector<double> next(an.data(), an.data() + ne);
     for (double& v : next) v = std::clamp(v, 0.0, 1.0);  // round-off of the bounds only
@@ -126,7 +138,7 @@ ControllerStep InverseController::step(double h) {
       if (change > 0) {
         // Apply the settled activations (the forward step must use what is reported).
         m_.restore(start);
-        m_.step(h, next);
+        forward(next);
         a = next;
       }
       break;

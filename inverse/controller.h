@@ -55,6 +55,9 @@ struct ControllerStep {
   int iterations = 0;
   double trackingError = 0;  // RMS distance of the targets to their trajectories after the step, m
   double maxError = 0;
+  // Wall time split (s): forward steps, linearisation (H and target Jacobians), QP solves.
+  double forwardSeconds = 0, linearisationSeconds = 0, qpSeconds = 0;
+  int factorizations = 0;
 };
 
 class InverseController {

@@ -1,0 +1,84 @@
+// Inverse simulation performance (issue target: 1 s at h = 10 ms with 40 tongue targets and
+// the ~26 default exciters in under 15 s on one core; moonshot 5 s): wall time split into
+// forward steps, linearisation and QP, forward steps and factorisations per controlled
+// step, with Ipopt and the box-QP side by side. Targets come from a forward run (GGP and SL
+// ramped in). Baseline in the same run: one plain forward step of the coupled model.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include "inverse/controller.h"
+#include "src/core/model_loader.h"
+
+using namespace orosim;
+using Clock = std::chrono::steady_clock;
+
+int main(int argc, char** argv) {
+  const double seconds = argc > 1 ? std::atof(argv[1]) : 0.2;
+  const double h = 0.01;
+  const int steps = static_cast<int>(seconds / h + 0.5);
+  const core::LoadedModel L = core::loadModel(std::string(OROSIM_SOURCE_DIR) + "/data/template/model.json");
+  const core::VolumeMesh& mesh = L.components.at("tongue");
+  std::vector<int> nodes;
+  for (int n = 0; n < static_cast<int>(mesh.nodes.size()) && nodes.size() < 40; n += static_cast<int>(mesh.nodes.size()) / 40)
+    nodes.push_back(n);
+  model::CoupledModel truth(L);
+  truth.initialize();
+  inverse::Trajectories traj;
+  auto sample = [&]() {
+    std::vector<inverse::Vec3> row;
+    for (int n : nodes) row.push_back(truth.solver().position(n));
+    traj.times.push_back(truth.time());
+    traj.positions.push_back(row);
+  };
+  sample();
+  const int ggp = truth.exciters().index("GGP"), sl = truth.exciters().index("SL");
+  double forwardBaseline = 0;
+  for (int i = 1; i <= steps; ++i) {
+    std::vector<double> a(truth.exciters().size(), 0.0);
+    a[ggp] = 0.3 * std::min(1.0, i * h / 0.05);
+    a[sl] = 0.15 * std::min(1.0, i * h / 0.08);
+    const auto t = Clock::now();
+    truth.step(h, a);
+    forwardBaseline += std::chrono::duration<double>(Clock::now() - t).count();
+    sample();
+  }
+  forwardBaseline /= steps;
+  std::printf("inverse bench: %zu tongue targets, %zu exciters, h = %.2f s, %d steps; baseline forward step %.1f ms\n",
+              nodes.size(), truth.exciters().size(), h, steps, forwardBaseline * 1e3);
+  for (inverse::QpSolver solver : {inverse::QpSolver::Ipopt, inverse::QpSolver::BoxQp}) {
+    model::CoupledModel m(L);
+    m.initialize();
+    std::vector<inverse::Target> targets;
+    for (int n : nodes) {
+      inverse::Target g;
+      g.name = std::to_string(n);
+      g.point = std::make_unique<fem::EmbeddedPoint>(fem::EmbeddedPoint::atReferencePosition(mesh, mesh.nodes[n]));
+      targets.push_back(std::move(g));
+    }
+    inverse::ControllerSettings cs;
+    cs.solver = solver;
+    inverse::InverseController c(m, std::move(targets), traj, cs);
+    double fwd = 0, lin = 0, qp = 0, worst = 0;
+    int its = 0, facs = 0;
+    const auto t0 = Clock::now();
+    for (int i = 0; i < steps; ++i) {
+      const inverse::ControllerStep s = c.step(h);
+      fwd += s.forwardSeconds;
+      lin += s.linearisationSeconds;
+      qp += s.qpSeconds;
+      its += s.iterations;
+      facs += s.factorizations;
+      worst = std::max(worst, s.trackingError);
+    }
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    const int qps = its - steps > 0 ? its - steps : 1;
+    std::printf("%-6s: %.2f s wall for %.2f s (%.1f s per simulated s; target 15 s: ratio %.2f); per step %.2f forward steps "
+                "(= %.2f baseline), %.1f factorisations; forward %.0f %%, linearisation %.0f %%, QP %.2f %% (%.3f ms per "
+                "solve); worst RMS tracking error %.3f mm\n",
+                solver == inverse::QpSolver::Ipopt ? "Ipopt" : "box-QP", wall, seconds, wall / seconds, wall / seconds / 15.0,
+                double(its) / steps, wall / steps / forwardBaseline, double(facs) / steps, 100 * fwd / wall, 100 * lin / wall,
+                100 * qp / wall, qp / qps * 1e3, worst * 1e3);
+  }
+  return 0;
+}

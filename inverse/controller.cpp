@@ -134,15 +134,9 @@ ControllerStep InverseController::step(double h) {
     const double change = (an - a0).lpNorm<Eigen::Infinity>();
     std::vector<double> next(an.data(), an.data() + ne);
     for (double& v : next) v = std::clamp(v, 0.0, 1.0);  // round-off of the bounds only
-    if (change <= s_.tolerance) {
-      if (change > 0) {
-        // Apply the settled activations (the forward step must use what is reported).
-        m_.restore(start);
-        forward(next);
-        a = next;
-      }
-      break;
-    }
+    // Settled: keep the forward step just taken with a (what is reported is what was
+    // applied; the QP's next answer differs from it by at most the tolerance).
+    if (change <= s_.tolerance) break;
     a = next;
   }
   aPrev_ = a;

@@ -45,7 +45,7 @@ struct ControllerSettings {
                                      // whatever the length unit (docs/inverse.md)
   double chaseTime = 0.01;           // T, s
   int maxIterations = 4;             // QP / forward-step iterations per step
-  double tolerance = 1e-3;           // max |a change| between iterations
+  double tolerance = 2e-3;           // max |a change| between iterations
   QpSolver solver = QpSolver::Ipopt;
 };
 

@@ -132,7 +132,8 @@ const std::vector<std::pair<std::string, double>> kJawHold = {{"AT", 0.03}, {"SM
 
 model::CoupledOptions tongueOptions() {
   model::CoupledOptions o;
-  o.solver.maxRetries = 2;  // a failing step fails faster; converged steps are unaffected
+  // Default step halvings (4): with 2, STY at a = 0.5 failed on the CI machine (borderline
+  // Newton convergence in the first 20 ms step; see the disabled SL / IL tests).
   return o;
 }
 

@@ -92,9 +92,36 @@ void CoupledModel::setActivations(const std::vector<double>& a) {
   activations_ = a;
 }
 
+void CoupledModel::advanceAuxiliaryStates(double h) {
+  // Continuous state variables of Simbody forces (activation dynamics of muscles, a user's
+  // force states) by linearly implicit Euler with the diagonal of dzdot/dz from finite
+  // differences: exact backward Euler for first-order activation dynamics, stable for any
+  // decaying state. Evaluated at the start-of-step mechanical state (a staggered update:
+  // the mechanical step then sees z at the end of the step).
+  const int nz = state_.getNZ();
+  if (nz == 0) return;
+  auto zdot = [&]() {
+    rigid_->system.realize(state_, SimTK::Stage::Acceleration);
+    return SimTK::Vector(state_.getZDot());
+  };
+  const SimTK::Vector z0 = state_.getZ();
+  const SimTK::Vector f0 = zdot();
+  SimTK::Vector z1 = z0;
+  for (int i = 0; i < nz; ++i) {
+    const double eps = 1e-7 * std::max(1.0, std::abs(z0[i]));
+    state_.updZ()[i] = z0[i] + eps;
+    const double dfdz = (zdot()[i] - f0[i]) / eps;
+    state_.updZ()[i] = z0[i];
+    const double denom = 1 - h * std::min(dfdz, 0.0);  // only the decaying part implicitly
+    z1[i] = z0[i] + h * f0[i] / denom;
+  }
+  state_.updZ() = z1;
+}
+
 StepStats CoupledModel::step(double h, const std::vector<double>& activations) {
   const auto start = std::chrono::steady_clock::now();
   setActivations(activations);
+  advanceAuxiliaryStates(h);
   const fem::SolveStats s = solver_->step(h);
   lastStep_ = h;
   // The last reactions at the driven DOFs are the FE's forces on the attached nodes.
@@ -146,6 +173,7 @@ CoupledModel::Snapshot CoupledModel::snapshot() const {
   s.bodies = coupling_->saveState();
   s.activations = activations_;
   s.cache = solver_->cache();
+  for (int i = 0; i < state_.getNZ(); ++i) s.auxiliary.push_back(state_.getZ()[i]);
   return s;
 }
 
@@ -156,6 +184,7 @@ void CoupledModel::restore(const Snapshot& s) {
   coupling_->restoreState(s.bodies);
   setActivations(s.activations);
   solver_->setCache(s.cache);
+  for (int i = 0; i < state_.getNZ() && i < static_cast<int>(s.auxiliary.size()); ++i) state_.updZ()[i] = s.auxiliary[i];
 }
 
 Eigen::MatrixXd CoupledModel::excitationResponse() {

@@ -81,7 +81,7 @@ class CoupledModel {
   struct Snapshot {
     fem::Vector x, v;
     double t = 0;
-    std::vector<double> pressure, bodies, activations;
+    std::vector<double> pressure, bodies, activations, auxiliary;  // auxiliary: Simbody's z
     fem::FeSolver::Cache cache;
   };
   Snapshot snapshot() const;
@@ -125,6 +125,7 @@ class CoupledModel {
   core::TriMesh palate_;
   bool initialized_ = false;
   double lastStep_ = 0;
+  void advanceAuxiliaryStates(double h);
   double responsePenaltyScale_ = 100;
 };
 

@@ -240,3 +240,33 @@ TEST(CoupledModel, PalateContactKeepsTheTongueOutWhenOnAndReportsPenetrationWhen
   EXPECT_LT(r.maxPenetration, 1e-4);
   EXPECT_GT(off.maxPenetration, 3e-4);
 }
+
+TEST(CoupledModel, MuscleActivationDynamicsAdvanceWithTheStep) {
+  // A user's point muscle with first-order activation dynamics (tau_act = 15 ms): under a
+  // unit excitation from rest the activation after n steps is backward Euler's closed form
+  // 1 - (1 + h / tau)^-n, and it decays with tau_deact once the excitation is removed.
+  model::CoupledModel m(templateModel());
+  muscles::MuscleParams p;
+  p.name = "test";
+  p.maxForce = 1.0;
+  p.optLength = 0.03;
+  p.maxLength = 0.05;
+  p.activationDynamics = true;
+  const core::BodySpec* hy = m.spec().body("hyoid");
+  muscles::PointMuscle mu(m.rigid().forces,
+                          {{m.rigid().matter.Ground(), Vec3(hy->com[0], hy->com[1], hy->com[2] - 0.03)},
+                           {m.rigid().body("hyoid"), Vec3(0)}},
+                          p);
+  m.initialize();
+  const double h = 0.01;
+  mu.setActivation(m.state(), 1.0);
+  for (int n = 1; n <= 4; ++n) {
+    m.step(h);
+    m.rigid().system.realize(m.state(), SimTK::Stage::Velocity);
+    EXPECT_NEAR(mu.getActivation(m.state()), 1 - std::pow(1 + h / p.tauActivation, -n), 1e-6) << n;
+  }
+  const double a4 = mu.getActivation(m.state());
+  mu.setActivation(m.state(), 0.0);
+  m.step(h);
+  EXPECT_NEAR(mu.getActivation(m.state()), a4 / (1 + h / p.tauDeactivation), 1e-6);
+}

@@ -48,6 +48,7 @@ InverseController::InverseController(model::CoupledModel& m, std::vector<Target>
   }
   aPrev_ = m_.activations();
   solvers_->backend.solver = s_.solver;
+  solvers_->backend.trustRadius = s_.trustRadius;
 }
 
 InverseController::~InverseController() = default;
@@ -109,14 +110,29 @@ ControllerStep InverseController::step(double h) {
   ControllerStep out;
   using Clock = std::chrono::steady_clock;
   auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-  auto forward = [&](const std::vector<double>& act) {
+  // A forward step with `act`; when it fails, the step is retried from the start with the
+  // change from `safe` (activations known to step) halved. Returns the activations used.
+  auto forward = [&](std::vector<double> act, const std::vector<double>& safe) {
     const auto t = Clock::now();
-    out.factorizations += m_.step(h, act).factorizations;
+    for (int k = 0;; ++k) {
+      try {
+        out.factorizations += m_.step(h, act).factorizations;
+        break;
+      } catch (const NumericalError&) {
+        if (k >= s_.maxBacktracks) throw;
+        m_.restore(start);
+        for (std::size_t i = 0; i < act.size(); ++i) act[i] = 0.5 * (act[i] + safe[i]);
+        ++out.backtracks;
+      }
+    }
     out.forwardSeconds += since(t);
+    return act;
   };
+  std::vector<double> safe = aPrev_;  // the previous step's activations stepped
   for (int it = 0;; ++it) {
     if (it > 0) m_.restore(start);
-    forward(a);
+    a = forward(a, safe);
+    safe = a;
     ++out.iterations;
     if (it + 1 >= s_.maxIterations) break;
     // Linear model of the target velocities around a: v(a') = v(a) + A (a' - a).

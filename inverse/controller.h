@@ -47,6 +47,11 @@ struct ControllerSettings {
   int maxIterations = 4;             // QP / forward-step iterations per step
   double tolerance = 2e-3;           // max |a change| between iterations
   QpSolver solver = QpSolver::Ipopt;
+  // Safeguards: each QP moves an activation at most this far from the activations its
+  // linearisation was taken at, and a forward step that fails (Newton) is retried with the
+  // activation change halved, up to `maxBacktracks` times.
+  double trustRadius = 0.25;
+  int maxBacktracks = 4;
 };
 
 struct ControllerStep {
@@ -58,6 +63,7 @@ struct ControllerStep {
   // Wall time split (s): forward steps, linearisation (H and target Jacobians), QP solves.
   double forwardSeconds = 0, linearisationSeconds = 0, qpSeconds = 0;
   int factorizations = 0;
+  int backtracks = 0;  // forward steps retried with a smaller activation change
 };
 
 class InverseController {

@@ -1,5 +1,7 @@
 #include "inverse/qp_backend.h"
 
+#include <algorithm>
+
 #include "inverse/controller.h"
 
 namespace orosim::inverse {
@@ -12,7 +14,12 @@ Eigen::VectorXd QpBackend::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd
   p.wd = wd;
   p.h = h;
   p.normalisation = TrackingNormalisation::ResponseNorm;
-  const BoxQp qp = formTrackingQp(H, b, w, aPrev, p);
+  BoxQp qp = formTrackingQp(H, b, w, aPrev, p);
+  if (trustRadius > 0)  // the linear model is trusted only this far from where it was taken
+    for (Eigen::Index i = 0; i < qp.lower.size(); ++i) {
+      qp.lower[i] = std::max(qp.lower[i], a0[i] - trustRadius);
+      qp.upper[i] = std::min(qp.upper[i], a0[i] + trustRadius);
+    }
   if (solver == QpSolver::BoxQp) {
     if (!boxqp) boxqp = std::make_unique<ProjectedNewtonQpSolver>();
     return boxqp->solve(qp, a0).a;

@@ -4,6 +4,8 @@
 // them (tracking error) with activations close to the true ones.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "inverse/controller.h"
@@ -102,3 +104,4 @@ void recoverKnownMotion(inverse::QpSolver solver) {
 TEST(InverseController, RecoversTheActivationsOfAKnownMotionWithIpopt) { recoverKnownMotion(inverse::QpSolver::Ipopt); }
 
 TEST(InverseController, RecoversTheActivationsOfAKnownMotionWithTheBoxQp) { recoverKnownMotion(inverse::QpSolver::BoxQp); }
+

@@ -8,6 +8,20 @@
 
 namespace orosim::acoustics::test_util {
 
+// Frequencies of the local maxima of m (on the grid f) that dominate +-30 grid points and
+// are within 30 dB (amplitude 0.03) of the strongest: the resonances of a spectrum.
+inline std::vector<double> peaks(const std::vector<double>& f, const std::vector<double>& m) {
+  std::vector<double> p;
+  const int w = 30;
+  const double top = *std::max_element(m.begin(), m.end());
+  for (std::size_t i = w; i + w < m.size(); ++i) {
+    bool dominant = m[i] >= 0.03 * top;
+    for (std::size_t k = i - w; k <= i + w && dominant; ++k) dominant = m[k] <= m[i];
+    if (dominant) p.push_back(f[i]);
+  }
+  return p;
+}
+
 inline AreaFunction uniformTube(double A, double L, int n) {
   AreaFunction a;
   a.area.assign(n, A);

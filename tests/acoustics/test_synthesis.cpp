@@ -87,18 +87,7 @@ std::map<std::string, AreaFunction> storyVowels() {
   return out;
 }
 
-// Local maxima dominating +-60 Hz and within 30 dB of the strongest (as test_time_domain).
-std::vector<double> peaks(const std::vector<double>& f, const std::vector<double>& m) {
-  std::vector<double> p;
-  const int w = 30;
-  const double top = *std::max_element(m.begin(), m.end());
-  for (std::size_t i = w; i + w < m.size(); ++i) {
-    bool dominant = m[i] >= 0.03 * top;
-    for (std::size_t k = i - w; k <= i + w && dominant; ++k) dominant = m[k] <= m[i];
-    if (dominant) p.push_back(f[i]);
-  }
-  return p;
-}
+using orosim::acoustics::test_util::peaks;
 
 }  // namespace
 

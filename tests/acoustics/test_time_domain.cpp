@@ -2,6 +2,8 @@
 // source through it stays bounded and writes to WAV.
 #include <gtest/gtest.h>
 
+#include "tests/acoustics/acoustics_test_util.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,17 +19,7 @@ using namespace orosim::acoustics;
 namespace {
 // Resonances: maxima that dominate +-60 Hz around them and lie within 30 dB of the
 // strongest one (the truncation ripple lies far below).
-std::vector<double> peaks(const std::vector<double>& f, const std::vector<double>& m) {
-  std::vector<double> p;
-  const int w = 30;  // grid points (2 Hz each)
-  const double top = *std::max_element(m.begin(), m.end());
-  for (std::size_t i = w; i + w < m.size(); ++i) {
-    bool dominant = m[i] >= 0.03 * top;
-    for (std::size_t k = i - w; k <= i + w && dominant; ++k) dominant = m[k] <= m[i];
-    if (dominant) p.push_back(f[i]);
-  }
-  return p;
-}
+using orosim::acoustics::test_util::peaks;
 
 }  // namespace
 

@@ -129,6 +129,22 @@ Vector FeSolver::residual(double h, Kind kind, const Vector& x, const Vector& xn
   return M * ((v - vn) / h) - 0.5 * (Fn + F);
 }
 
+Vector FeSolver::drivenPart(const Vector& full) const {
+  Vector out(drivenDofs_.size());
+  for (std::size_t k = 0; k < drivenDofs_.size(); ++k) out[k] = full[drivenDofs_[k]];
+  return out;
+}
+
+void FeSolver::formStepMatrix(const SparseMatrix& K, double cm, double ck, double cd, SparseMatrix& A) {
+  // A = cm M + ck K + cd K(x_n) on the model's pattern (K(x_n) absent before a step).
+  const double* kv = K.valuePtr();
+  const double* mv = model_.massMatrix().valuePtr();
+  const double* dv = Kn_.nonZeros() == A.nonZeros() ? Kn_.valuePtr() : nullptr;
+  double* av = A.valuePtr();
+  for (int k = 0; k < A.nonZeros(); ++k) av[k] = cm * mv[k] + ck * kv[k] + (dv ? cd * dv[k] : 0.0);
+  lastCm_ = cm, lastCk_ = ck, lastCd_ = cd;
+}
+
 void FeSolver::setCoupling(BoundaryCoupling* c) {
   coupling_ = c;
   drivenDofs_.clear();
@@ -202,19 +218,14 @@ void FeSolver::relinearize(double penaltyScale) {
   SparseMatrix K = model_.pattern(), A = model_.pattern();
   model_.assemble(x_, &f, &K);
   for (ForceTerm* t : terms_) t->add(x_, f, &K);
-  const double* kv = K.valuePtr();
-  const double* mv = model_.massMatrix().valuePtr();
-  const double* dv = Kn_.nonZeros() == A.nonZeros() ? Kn_.valuePtr() : nullptr;
-  double* av = A.valuePtr();
-  for (int k = 0; k < A.nonZeros(); ++k) av[k] = lastCm_ * mv[k] + lastCk_ * kv[k] + (dv ? lastCd_ * dv[k] : 0.0);
+  formStepMatrix(K, lastCm_, lastCk_, lastCd_, A);
   reduce(A);
   if (!lin_.factorize(Aff_)) throw NumericalError("FE solver: the relinearised step system could not be factorised");
   Afull_ = A;
   if (coupling_) {
-    Vector rc(drivenDofs_.size()), r;
-    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) rc[k] = lastResidual_[drivenDofs_[k]];
+    Vector r;
     Eigen::MatrixXd B;
-    coupling_->residual(rc, lambdaC_, &r, &B);
+    coupling_->residual(drivenPart(lastResidual_), lambdaC_, &r, &B);
     couplingSchur(A, coupling_->drivenJacobian(), B);
   }
 }
@@ -232,9 +243,7 @@ void FeSolver::solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, V
     phi0.setZero();
     // The driven rows of rf act on the coupling through J' (as the reactions do in its
     // residual). The bordered solve takes residuals: pass the negated right-hand sides.
-    Vector rc(drivenDofs_.size());
-    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) rc[k] = rf[drivenDofs_[k]];
-    const Vector rzAll = rz + Jlast_.transpose() * rc;
+    const Vector rzAll = rz + Jlast_.transpose() * drivenPart(rf);
     couplingDirection(-rff, -rzAll, phi0, G, dxf, *dz, lam);
     const Vector dc = Jlast_ * *dz;
     for (std::size_t k = 0; k < drivenDofs_.size(); ++k) (*dx)[drivenDofs_[k]] = dc[k];
@@ -247,7 +256,6 @@ void FeSolver::solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, V
 
 SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, const Vector& vn, const Vector& Fn) {
   const FeSettings& s = model_.settings();
-  const SparseMatrix& M = model_.massMatrix();
   SolveStats st;
   Vector f;
   SparseMatrix K = model_.pattern(), A = model_.pattern();
@@ -264,7 +272,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   const int nf = static_cast<int>(free_.size());
   const int nz = coupling_ ? coupling_->numUnknowns() : 0;
   Vector Rf(nf), dx(nf), xPrev, dz = Vector::Zero(nz), zPrev, lamPrev, lamNew;
-  Vector rTot = Vector::Zero(nz), phi, rc(drivenDofs_.size());
+  Vector rTot = Vector::Zero(nz), phi;
   Eigen::MatrixXd B, G;
   double r0 = -1, rPrev = 1e300, lastStep = 1e300;
   bool haveFactor = false;
@@ -310,10 +318,9 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     double rn2 = Rf.squaredNorm();
     double phiErr = 0;
     if (coupling_) {
-      for (std::size_t k = 0; k < drivenDofs_.size(); ++k) rc[k] = R[drivenDofs_[k]];
       coupling_->constraints(&phi, &G);
       if (lambdaC_.size() != G.rows()) lambdaC_ = Vector::Zero(G.rows());
-      coupling_->residual(rc, lambdaC_, &rTot, &B);
+      coupling_->residual(drivenPart(R), lambdaC_, &rTot, &B);
       rn2 += rTot.squaredNorm();
       phiErr = phi.size() ? phi.lpNorm<Eigen::Infinity>() : 0.0;
     }
@@ -369,12 +376,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     if (solves == settings_.maxNewtonIterations) break;
     const bool refactor = !settings_.reuseFactorization || !haveFactor || rn > 0.25 * rPrev;
     if (refactor) {
-      const double* kv = K.valuePtr();
-      const double* mv = M.valuePtr();
-      const double* dv = Kn_.valuePtr();
-      double* av = A.valuePtr();
-      for (int k = 0; k < A.nonZeros(); ++k) av[k] = cm * mv[k] + ck * kv[k] + cd * dv[k];
-      lastCm_ = cm, lastCk_ = ck, lastCd_ = cd;
+      formStepMatrix(K, cm, ck, cd, A);
       reduce(A);
       if (!lin_.factorize(Aff_)) throw Diverged{solves, rn};
       if (coupling_) couplingSchur(A, coupling_->drivenJacobian(), B);

@@ -108,6 +108,10 @@ class FeSolver {
   // Forces the constraints exert on the body at the constrained nodes after the last solve
   // (3 per constrained DOF, in the order of constrainedDofs()).
   Vector reactionForces() const;
+  // The same at the coupling's driven DOFs, in drivenNodes() order (3 per node).
+  Vector drivenReactions() const {
+    return lastResidual_.size() ? drivenPart(lastResidual_) : Vector::Zero(drivenDofs_.size());
+  }
   const std::vector<int>& freeDofs() const { return free_; }
   const std::vector<int>& constrainedDofs() const { return fixedDofs_; }
   // The last factorised system matrix on the free DOFs and a solve with it (for coupling and
@@ -130,6 +134,8 @@ class FeSolver {
   void couplingDirection(const Vector& Rf, const Vector& rTot, const Vector& phi, const Eigen::MatrixXd& G, Vector& dx,
                          Vector& dz, Vector& lambda) const;
   void rebuildReduced();
+  Vector drivenPart(const Vector& full) const;  // the coupling's driven DOFs of a full vector
+  void formStepMatrix(const SparseMatrix& K, double cm, double ck, double cd, SparseMatrix& A);
   void reduce(const SparseMatrix& A);
   Vector residual(double h, Kind kind, const Vector& x, const Vector& xn, const Vector& vn, const Vector& Fn,
                   const Vector& f, const SparseMatrix& K) const;

@@ -125,14 +125,7 @@ StepStats CoupledModel::step(double h, const std::vector<double>& activations) {
   const fem::SolveStats s = solver_->step(h);
   lastStep_ = h;
   // The last reactions at the driven DOFs are the FE's forces on the attached nodes.
-  const fem::Vector R = solver_->reactionForces();
-  const std::vector<int>& dofs = solver_->constrainedDofs();
-  std::map<int, int> slot;
-  for (std::size_t k = 0; k < dofs.size(); ++k) slot[dofs[k]] = static_cast<int>(k);
-  Eigen::VectorXd Rc(3 * attachments_.size());
-  for (std::size_t k = 0; k < attachments_.size(); ++k)
-    for (int i = 0; i < 3; ++i) Rc[3 * k + i] = R[slot.at(3 * attachments_[k].node + i)];
-  coupling_->setReactions(Rc);
+  coupling_->setReactions(solver_->drivenReactions());  // driven nodes = attachments, same order
   StepStats out;
   out.newtonIterations = s.newtonIterations;
   out.factorizations = s.factorizations;

@@ -98,7 +98,9 @@ void recoverKnownMotion(inverse::QpSolver solver) {
   EXPECT_NEAR(last[ggp], aTrue.back()[ggp], 0.03);
   EXPECT_NEAR(last[sl], aTrue.back()[sl], 0.03);
   for (std::size_t k = 0; k < last.size(); ++k)
-    if (static_cast<int>(k) != ggp && static_cast<int>(k) != sl) EXPECT_LT(last[k], 0.05) << m.exciters().exciters()[k].name;
+    if (static_cast<int>(k) != ggp && static_cast<int>(k) != sl) {
+      EXPECT_LT(last[k], 0.05) << m.exciters().exciters()[k].name;
+    }
 }
 
 TEST(InverseController, RecoversTheActivationsOfAKnownMotionWithIpopt) { recoverKnownMotion(inverse::QpSolver::Ipopt); }

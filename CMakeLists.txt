@@ -44,6 +44,8 @@ add_subdirectory(src/model)
 add_subdirectory(inverse)
 add_subdirectory(acoustics)
 add_subdirectory(src/airway)
+add_subdirectory(src/motion)
+add_subdirectory(registration)
 add_subdirectory(src/cli)
 
 if(OROSIM_BUILD_TESTS)

@@ -1,0 +1,166 @@
+// HARP against the analytic in-plane motion of tests/motion/tagged_phantom.h (a 6 degree
+// rotation plus a 3 mm Gaussian bump, up to ~5 mm): material points tracked by phase
+// constancy are compared with the closed-form forward map, dense reference positions with
+// the fixed-point inverse map. Tags 6 mm along u and v (two acquisitions per frame), 1-1
+// SPAMM, 6 frames 0.1 s apart (T1 = 1 s), 48 x 48 pixels of 1.875 mm.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "src/core/error.h"
+#include "src/motion/harp.h"
+#include "tests/motion/tagged_phantom.h"
+
+using namespace orosim;
+using namespace orosim::motion;
+
+namespace {
+
+constexpr int kFrames = 6;
+
+struct Errors {
+  double rms = 0, max = 0, maxDisplacement = 0;
+  int points = 0, lost = 0, restarts = 0;
+};
+
+// Material points of the slice plane on a 4 mm grid inside the ellipse shrunk to 0.7.
+Errors trackingErrors(const HarpSlice& harp, const phantom::InPlaneMotion& motion, const SliceGeometry& g) {
+  Errors e;
+  const Eigen::Matrix3d axes = sliceAxes(g.orientation);
+  for (double a = -30; a <= 30; a += 4) {
+    for (double b = -30; b <= 30; b += 4) {
+      const Eigen::Vector3d X = axes.col(0) * a + axes.col(1) * b + axes.col(2) * g.position;
+      if (!phantom::insideEllipsoid(X, 0.7)) continue;
+      const HarpTrack track = harp.track(X);
+      e.restarts += track.restarts;
+      ++e.points;
+      if (!track.tracked.back()) {
+        ++e.lost;
+        continue;
+      }
+      for (int t = 1; t < kFrames; ++t) {
+        const Eigen::Vector3d truth = motion.forward(X, double(t) / (kFrames - 1));
+        const double d = (track.positions[std::size_t(t)] - truth).norm();
+        e.rms += d * d;
+        e.max = std::max(e.max, d);
+        e.maxDisplacement = std::max(e.maxDisplacement, (truth - X).norm());
+      }
+    }
+  }
+  e.rms = std::sqrt(e.rms / std::max(1, (e.points - e.lost) * (kFrames - 1)));
+  return e;
+}
+
+HarpSlice harpOf(const SliceGeometry& g, const phantom::InPlaneMotion& motion, const SpammOptions& o) {
+  const phantom::TaggedSeries s = phantom::taggedSeries(g, motion, kFrames, o);
+  return HarpSlice(s.first, s.second, s.firstTags, s.secondTags);
+}
+
+SpammOptions noiseFree() {
+  SpammOptions o;
+  o.noiseSigma = 0.0;
+  return o;
+}
+
+}  // namespace
+
+TEST(HarpHarmonicImage, PhaseOfStillTagsIsTheTagPhaseAndItsGradientTheTagFrequency) {
+  const SliceGeometry g = phantom::centredSlice(SliceOrientation::Axial, 32);
+  SpammOptions o = noiseFree();
+  o.oversampling = 1;
+  // Oblique tags with whole periods over the 60 mm field of view (8 along x, 5 along y), so
+  // the pattern is periodic and its spectrum one clean peak.
+  o.tags[0].direction = Eigen::Vector3d(8, 5, 0);
+  o.tags[0].spacing = 60.0 / std::sqrt(89.0);
+  const core::Image image = spammSlice(g, [](const Eigen::Vector3d& x) { return x; }, o);
+  const HarmonicImage h(image, o.tags[0].waveVector());
+  // 1-1 SPAMM: (1 - cos k.X) / 2, its +k harmonic is -e^{i k.X} / 4: phase k.X + pi.
+  const Eigen::Vector2d w = h.frequency();
+  EXPECT_NEAR(w.norm(), 2 * M_PI / o.tags[0].spacing * 1.875, 1e-12);
+  double worstPhase = 0, worstGradient = 0;
+  for (double i = 0; i <= 31; i += 0.7) {
+    for (double j = 0; j <= 31; j += 0.9) {
+      const Eigen::Vector3d x = image.worldOf(i, j, 0);
+      const double expected = o.tags[0].waveVector().dot(x) + M_PI;
+      worstPhase = std::max(worstPhase, std::abs(std::remainder(h.phase({i, j}) - expected, 2 * M_PI)));
+      worstGradient = std::max(worstGradient, (h.phaseGradient({i, j}) - w).norm());
+      EXPECT_NEAR(h.magnitude({i, j}), 0.25, 1e-6);
+    }
+  }
+  // Float pixels; between pixels the demodulated interpolation is exact for a plane wave.
+  EXPECT_LT(worstPhase, 1e-5);
+  EXPECT_LT(worstGradient, 1e-5);
+  EXPECT_THROW(HarmonicImage(image, Eigen::Vector3d(0, 0, 1)), InputError);  // through-plane tags
+}
+
+TEST(HarpTracking, NoiseFreeRecoversInPlaneMotionWithinHalfAMillimetre) {
+  const phantom::InPlaneMotion motion;
+  const SliceGeometry g = phantom::centredSlice(SliceOrientation::Sagittal);
+  const Errors e = trackingErrors(harpOf(g, motion, noiseFree()), motion, g);
+  std::printf("HARP noise-free: %d points, %d lost, %d restarts, max displacement %.2f mm, RMS error %.3f mm, max %.3f mm\n",
+              e.points, e.lost, e.restarts, e.maxDisplacement, e.rms, e.max);
+  EXPECT_GT(e.maxDisplacement, 4.5);
+  EXPECT_EQ(e.lost, 0);
+  EXPECT_LT(e.rms, 0.5);
+}
+
+TEST(HarpTracking, DefaultNoiseSnr20RecoversInPlaneMotionWithinOneMillimetre) {
+  const phantom::InPlaneMotion motion;
+  const SliceGeometry g = phantom::centredSlice(SliceOrientation::Sagittal);
+  const SpammOptions o;  // default: Rician sigma 0.05, tissue / sigma = 20
+  ASSERT_DOUBLE_EQ(o.noiseSigma, 0.05);
+  const Errors e = trackingErrors(harpOf(g, motion, o), motion, g);
+  std::printf("HARP SNR 20: %d points, %d lost, %d restarts, RMS error %.3f mm, max %.3f mm\n", e.points, e.lost,
+              e.restarts, e.rms, e.max);
+  EXPECT_LE(e.lost, e.points / 20);
+  EXPECT_LT(e.rms, 1.0);
+}
+
+TEST(HarpDense, ReferencePositionOfEachPixelMatchesTheInverseMap) {
+  phantom::InPlaneMotion motion;
+  motion.normal = Eigen::Vector3d::UnitZ();  // axial slices: motion in x-y
+  motion.bumpAmplitude = Eigen::Vector3d(-2.0, 2.2, 0.0);
+  motion.bumpCentre = Eigen::Vector3d(-6, 5, 0);
+  const SliceGeometry g = phantom::centredSlice(SliceOrientation::Axial);
+  for (const double sigma : {0.0, 0.05}) {
+    SpammOptions o;
+    o.noiseSigma = sigma;
+    const HarpSlice harp = harpOf(g, motion, o);
+    const DenseReference dense = harp.denseReference(kFrames - 1);
+    double sum = 0;
+    int n = 0, tissue = 0;
+    for (int j = 0; j < g.height; ++j) {
+      for (int i = 0; i < g.width; ++i) {
+        const Eigen::Vector3d x = dense.reference.worldOf(i, j, 0);
+        const Eigen::Vector3d X = motion.reference(x, 1.0);
+        if (!phantom::insideEllipsoid(X, 0.7)) continue;
+        ++tissue;
+        if (dense.tracked.at(i, j, 0) == 0) continue;
+        const Eigen::Vector3d got(dense.reference.at(i, j, 0, 0), dense.reference.at(i, j, 0, 1),
+                                  dense.reference.at(i, j, 0, 2));
+        sum += (got - X).squaredNorm();
+        ++n;
+      }
+    }
+    const double rms = std::sqrt(sum / std::max(n, 1));
+    std::printf("HARP dense, sigma %.2f: %d of %d interior pixels tracked, %d restarts, RMS error %.3f mm\n", sigma, n,
+                tissue, dense.restarts, rms);
+    EXPECT_GE(n, 0.95 * tissue);
+    EXPECT_LT(rms, sigma == 0 ? 0.5 : 1.0);
+  }
+}
+
+TEST(HarpSlice, MismatchedSeriesAreInputErrors) {
+  const SliceGeometry g = phantom::centredSlice(SliceOrientation::Axial, 16);
+  const core::Image image = spammSlice(g, [](const Eigen::Vector3d& x) { return x; }, noiseFree());
+  TagSpec u, v;
+  v.direction = Eigen::Vector3d::UnitY();
+  EXPECT_THROW(HarpSlice({image, image}, {image}, u, v), InputError);
+  EXPECT_THROW(HarpSlice({image}, {image}, u, u), InputError);  // one direction twice
+  SliceGeometry moved = g;
+  moved.position = 3;
+  EXPECT_THROW(HarpSlice({image, spammSlice(moved, [](const Eigen::Vector3d& x) { return x; }, noiseFree())},
+                         {image, image}, u, v),
+               InputError);
+}

@@ -28,7 +28,7 @@ orosim_test_suite(bodies LIBS orosim_muscles orosim_bodies orosim_fem orosim_tem
 orosim_test_suite(model LIBS orosim_model orosim_template TIMEOUT 600)
 orosim_test_suite(inverse LIBS orosim_inverse)
 orosim_test_suite(motion LIBS orosim_motion)
-orosim_test_suite(registration LIBS orosim_registration)
+orosim_test_suite(registration LIBS orosim_registration orosim_template)
 orosim_test_suite(cli LIBS orosim_core nlohmann_json::nlohmann_json)
 if(TARGET orosim_cli_tests)
   add_dependencies(orosim_cli_tests orosim)

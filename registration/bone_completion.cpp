@@ -1,0 +1,50 @@
+#include "registration/bone_completion.h"
+
+#include <cmath>
+
+#include "src/core/error.h"
+
+namespace orosim::registration {
+
+std::vector<core::Vec3> BoneCompletionResult::apply(const std::vector<core::Vec3>& pts) const {
+  if (pts.empty()) return {};
+  PointSet p = rigid.apply(toPointSet(pts));
+  if (affine) p = affine->apply(p);
+  return toVec3List(nonRigid.field.apply(p));
+}
+
+BoneCompletionResult completePartialBone(const core::TriMesh& templ, const std::map<std::string, core::Vec3>& landmarks,
+                                         const std::vector<core::Vec3>& partial, const BoneCompletionOptions& o) {
+  templ.validate("completePartialBone: template surface");
+  for (const auto& [name, p] : landmarks)
+    if (!p.allFinite()) throw InputError("completePartialBone: landmark '" + name + "' has a non-finite coordinate");
+  if (o.maxTemplatePoints < 4 || o.maxDataPoints < 4)
+    throw InputError("completePartialBone: maxTemplatePoints and maxDataPoints must be >= 4");
+  const PointSet Xall = toPointSet(partial);
+  validatePointSet(Xall, "completePartialBone: partial segmentation", 4);
+
+  BoneCompletionResult r;
+  const PointSet V = toPointSet(templ.vertices);
+  r.templateSample = farthestPointSample(V, o.maxTemplatePoints);
+  const PointSet Y = selectRows(V, r.templateSample);
+  const PointSet X = selectRows(Xall, strideSample(static_cast<int>(Xall.rows()), o.maxDataPoints));
+
+  r.rigid = cpdRigid(X, Y, o.rigid);
+  PointSet Y2 = r.rigid.moved;
+  if (o.affine) {
+    r.affine = cpdAffine(X, Y2, o.affineStage);
+    Y2 = r.affine->moved;
+  }
+  r.nonRigid = cpdNonRigid(X, Y2, o.nonRigid);
+
+  r.surface.faces = templ.faces;
+  r.surface.vertices = r.apply(templ.vertices);
+  std::vector<core::Vec3> lm;
+  for (const auto& kv : landmarks) lm.push_back(kv.second);
+  const std::vector<core::Vec3> moved = r.apply(lm);
+  std::size_t i = 0;
+  for (const auto& kv : landmarks) r.landmarks[kv.first] = moved[i++];
+  return r;
+}
+
+}  // namespace orosim::registration

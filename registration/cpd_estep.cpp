@@ -1,0 +1,215 @@
+#include "registration/cpd_estep.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+namespace orosim::registration {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Scratch {
+  std::vector<int> idx;
+  std::vector<double> val;
+};
+
+// Adds data point n with kernel values k (over the centroids listed in idx when `sparse`, or
+// over all of them) to the accumulators.
+void accumulate(EStep& e, const PointSet& X, Eigen::Index n, double c, const double* k, bool sparse,
+                const int* idx, Eigen::Index count, bool wantBest) {
+  double s = 0;
+  for (Eigen::Index j = 0; j < count; ++j) s += k[j];
+  const double den = s + c;
+  if (!(den > 0)) {
+    e.Pt1[n] = 0;
+    if (wantBest) e.best[n] = -1, e.bestP[n] = 0;
+    return;
+  }
+  const double inv = 1.0 / den;
+  e.Pt1[n] = s * inv;
+  e.sumLogDen += std::log(den);
+  const Eigen::Index D = X.cols();
+  std::array<double, 3> xs{};
+  for (Eigen::Index d = 0; d < D; ++d) xs[d] = X(n, d) * inv;
+  double* p1 = e.P1.data();
+  if (sparse) {
+    for (Eigen::Index j = 0; j < count; ++j) {
+      const int m = idx[j];
+      p1[m] += k[j] * inv;
+      for (Eigen::Index d = 0; d < D; ++d) e.PX(m, d) += k[j] * xs[d];
+    }
+  } else {
+    Eigen::Map<const Eigen::ArrayXd> kk(k, count);
+    e.P1.array() += kk * inv;
+    for (Eigen::Index d = 0; d < D; ++d) e.PX.col(d).array() += kk * xs[d];
+  }
+  if (wantBest) {
+    Eigen::Index j = 0;
+    if (count == 0) {
+      e.best[n] = -1, e.bestP[n] = 0;
+      return;
+    }
+    const double kmax = Eigen::Map<const Eigen::ArrayXd>(k, count).maxCoeff(&j);
+    e.best[n] = sparse ? idx[j] : static_cast<int>(j);
+    e.bestP[n] = kmax * inv;
+  }
+}
+
+// Uniform grid over T with cubic cells of size h (D <= 3; unused axes have one cell).
+struct Grid {
+  std::array<double, 3> lo{};
+  double h = 1;
+  std::array<long, 3> dims{1, 1, 1};
+  std::vector<int> start;  // cell -> first entry in order (size cells + 1)
+  std::vector<int> order;  // centroid ids sorted by cell
+
+  long cellOf(const double* p, Eigen::Index D, std::array<long, 3>& c) const {
+    for (Eigen::Index d = 0; d < 3; ++d)
+      c[d] = d < D ? static_cast<long>(std::floor((p[d] - lo[d]) / h)) : 0;
+    return 0;
+  }
+  long flat(long i, long j, long k) const { return (k * dims[1] + j) * dims[0] + i; }
+};
+
+Grid buildGrid(const PointSet& T, double r) {
+  const Eigen::Index M = T.rows(), D = T.cols();
+  Grid g;
+  const Eigen::RowVectorXd lo = T.colwise().minCoeff(), hi = T.colwise().maxCoeff();
+  // Cap the cell count at ~4 M cells (tiny sigma): larger cells only add candidates.
+  double extentVolume = 1;
+  for (Eigen::Index d = 0; d < D; ++d) extentVolume *= std::max(hi[d] - lo[d], 1e-300);
+  const double maxCells = std::max(64.0, 4.0 * static_cast<double>(M));
+  g.h = std::max(r, std::pow(extentVolume / maxCells, 1.0 / static_cast<double>(D)));
+  for (Eigen::Index d = 0; d < D; ++d) {
+    g.lo[d] = lo[d];
+    g.dims[d] = static_cast<long>(std::floor((hi[d] - lo[d]) / g.h)) + 1;
+  }
+  const long cells = g.dims[0] * g.dims[1] * g.dims[2];
+  std::vector<long> cellOfPoint(static_cast<std::size_t>(M));
+  g.start.assign(static_cast<std::size_t>(cells) + 1, 0);
+  for (Eigen::Index m = 0; m < M; ++m) {
+    std::array<long, 3> c{};
+    std::array<double, 3> p{};
+    for (Eigen::Index d = 0; d < D; ++d) p[d] = T(m, d);
+    g.cellOf(p.data(), D, c);
+    for (int d = 0; d < 3; ++d) c[d] = std::clamp(c[d], 0L, g.dims[d] - 1);
+    cellOfPoint[m] = g.flat(c[0], c[1], c[2]);
+    ++g.start[cellOfPoint[m] + 1];
+  }
+  for (long i = 0; i < cells; ++i) g.start[i + 1] += g.start[i];
+  g.order.resize(static_cast<std::size_t>(M));
+  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  for (Eigen::Index m = 0; m < M; ++m) g.order[fill[cellOfPoint[m]]++] = static_cast<int>(m);
+  return g;
+}
+
+// Calls f(cellBegin, cellEnd) for the cells within one cell of x's cell (the cells that can
+// hold centroids closer than r <= h).
+template <class F>
+void forNeighbourCells(const Grid& g, const double* x, Eigen::Index D, F&& f) {
+  std::array<long, 3> c{}, lo{}, hi{};
+  g.cellOf(x, D, c);
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = std::max(c[d] - 1, 0L);
+    hi[d] = std::min(c[d] + 1, g.dims[d] - 1);
+    if (lo[d] > hi[d]) return;
+  }
+  for (long k = lo[2]; k <= hi[2]; ++k)
+    for (long j = lo[1]; j <= hi[1]; ++j) {
+      const long a = g.flat(lo[0], j, k), b = g.flat(hi[0], j, k);
+      f(g.start[a], g.start[b + 1]);
+    }
+}
+
+}  // namespace
+
+double cpdOutlierConstant(int D, int M, int N, double sigma2, double w) {
+  return std::pow(2 * kPi * sigma2, 0.5 * D) * w / (1 - w) * static_cast<double>(M) / static_cast<double>(N);
+}
+
+EStep cpdEStep(const PointSet& X, const PointSet& T, double sigma2, double w, double truncation, bool wantBest) {
+  const Eigen::Index N = X.rows(), M = T.rows(), D = X.cols();
+  EStep e;
+  e.P1 = Eigen::VectorXd::Zero(M);
+  e.Pt1 = Eigen::VectorXd::Zero(N);
+  e.PX = Eigen::MatrixXd::Zero(M, D);
+  if (wantBest) {
+    e.best = Eigen::VectorXi::Constant(N, -1);
+    e.bestP = Eigen::VectorXd::Zero(N);
+  }
+  const double c = cpdOutlierConstant(static_cast<int>(D), static_cast<int>(M), static_cast<int>(N), sigma2, w);
+  const double k2 = -0.5 / sigma2;
+
+  bool useGrid = truncation > 0 && truncation < 1;
+  Grid g;
+  double r2 = 0;
+  if (useGrid) {
+    // Relative to the denominator's floor c as well, so a dropped term is below truncation
+    // times its point's denominator.
+    const double cut = c > 0 ? truncation * std::min(1.0, c) : truncation;
+    r2 = 2 * sigma2 * std::log(1 / cut);
+    g = buildGrid(T, std::sqrt(r2));
+    double candidates = 0;
+    for (Eigen::Index n = 0; n < N; ++n)
+      forNeighbourCells(g, X.row(n).eval().data(), D, [&](int a, int b) { candidates += b - a; });
+    useGrid = candidates < 0.3 * static_cast<double>(M) * static_cast<double>(N);
+  }
+  e.grid = useGrid;
+
+  if (!useGrid) {
+    Eigen::ArrayXd k(M);
+    for (Eigen::Index n = 0; n < N; ++n) {
+      if (D == 3)
+        k = (((T.col(0).array() - X(n, 0)).square() + (T.col(1).array() - X(n, 1)).square() +
+              (T.col(2).array() - X(n, 2)).square()) * k2).exp();
+      else
+        k = (((T.col(0).array() - X(n, 0)).square() + (T.col(1).array() - X(n, 1)).square()) * k2).exp();
+      accumulate(e, X, n, c, k.data(), false, nullptr, M, wantBest);
+    }
+    e.pairs = static_cast<double>(M) * static_cast<double>(N);
+  } else {
+    Scratch s;
+    // Centroid coordinates in grid order, so a cell's centroids are contiguous in memory.
+    Eigen::MatrixXd Tg(D, M);
+    for (Eigen::Index i = 0; i < M; ++i) Tg.col(i) = T.row(g.order[static_cast<std::size_t>(i)]).transpose();
+    for (Eigen::Index n = 0; n < N; ++n) {
+      s.idx.clear();
+      s.val.clear();
+      const Eigen::RowVectorXd xr = X.row(n);
+      const double* x = xr.data();
+      forNeighbourCells(g, x, D, [&](int a, int b) {
+        for (int i = a; i < b; ++i) {
+          const double* t = Tg.col(i).data();
+          double d2 = 0;
+          for (Eigen::Index d = 0; d < D; ++d) d2 += (t[d] - x[d]) * (t[d] - x[d]);
+          if (d2 < r2) {
+            s.idx.push_back(g.order[static_cast<std::size_t>(i)]);
+            s.val.push_back(d2 * k2);
+          }
+        }
+      });
+      for (double& v : s.val) v = std::exp(v);
+      e.pairs += static_cast<double>(s.val.size());
+      accumulate(e, X, n, c, s.val.data(), true, s.idx.data(), static_cast<Eigen::Index>(s.val.size()), wantBest);
+    }
+  }
+  e.Np = e.P1.sum();
+  return e;
+}
+
+Eigen::MatrixXd cpdPosterior(const PointSet& X, const PointSet& T, double sigma2, double w) {
+  const Eigen::Index N = X.rows(), M = T.rows();
+  const double c = cpdOutlierConstant(static_cast<int>(X.cols()), static_cast<int>(M), static_cast<int>(N), sigma2, w);
+  Eigen::MatrixXd P(M, N);
+  for (Eigen::Index n = 0; n < N; ++n) {
+    P.col(n) = ((T.rowwise() - X.row(n)).rowwise().squaredNorm() * (-0.5 / sigma2)).array().exp().matrix();
+    const double den = P.col(n).sum() + c;
+    P.col(n) = den > 0 ? Eigen::VectorXd(P.col(n) / den) : Eigen::VectorXd::Zero(M);
+  }
+  return P;
+}
+
+}  // namespace orosim::registration

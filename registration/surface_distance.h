@@ -1,0 +1,37 @@
+// Distances from points to a triangle surface (exact point-triangle distances, triangles
+// bucketed in a uniform grid and searched in growing shells), and the mean symmetric surface
+// distance used to report registration accuracy. Unit: that of the inputs.
+#pragma once
+#include <array>
+#include <vector>
+
+#include "src/core/mesh.h"
+
+namespace orosim::registration {
+
+class SurfaceDistance {
+ public:
+  explicit SurfaceDistance(const core::TriMesh& surface);  // InputError if it has no faces
+  double distance(const core::Vec3& p) const;
+  // Closest point on the surface.
+  core::Vec3 closestPoint(const core::Vec3& p) const;
+
+ private:
+  const core::TriMesh& mesh_;
+  core::Vec3 lo_;
+  double h_ = 1;
+  std::array<int, 3> dims_{};
+  std::vector<int> start_, tri_;
+};
+
+// Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
+core::Vec3 closestPointOnTriangle(const core::Vec3& p, const core::Vec3& a, const core::Vec3& b, const core::Vec3& c);
+
+struct SurfaceDistanceStats {
+  double meanAtoB = 0, meanBtoA = 0;  // mean distance of one surface's vertices to the other
+  double symmetricMean = 0;           // (meanAtoB + meanBtoA) / 2
+  double max = 0;                     // largest vertex distance either way (Hausdorff over vertices)
+};
+SurfaceDistanceStats surfaceDistance(const core::TriMesh& a, const core::TriMesh& b);
+
+}  // namespace orosim::registration

@@ -86,6 +86,17 @@ Trajectories markerTrajectories(const std::vector<ControlPoint>& markers, const 
   return t;
 }
 
+Trajectories motionTargets(const std::vector<ControlPoint>& tissuePoints, const std::vector<ControlPoint>& jawPoints,
+                           const std::vector<ControlPoint>& markers, const std::vector<DisplacementField>& fromTf1,
+                           const std::vector<double>& tfTimes, const TrajectoryOptions& options) {
+  Trajectories t = tissueTrajectories(tissuePoints, fromTf1, tfTimes, options);
+  if (jawPoints.empty()) {
+    if (!markers.empty()) throw InputError("motion targets: markers given but no jaw points to fit the jaw's motion to");
+    return t;
+  }
+  return combineTrajectories(t, markerTrajectories(markers, jawPoses(jawPoints, fromTf1, options), tfTimes, options));
+}
+
 Trajectories combineTrajectories(const Trajectories& a, const Trajectories& b) {
   if (a.times != b.times) throw InputError("trajectories: cannot combine targets sampled at different times");
   Trajectories c = a;

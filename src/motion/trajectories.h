@@ -49,6 +49,12 @@ std::vector<RigidFit> jawPoses(const std::vector<ControlPoint>& jawPoints, const
 Trajectories markerTrajectories(const std::vector<ControlPoint>& markers, const std::vector<RigidFit>& poses,
                                 const std::vector<double>& tfTimes, const TrajectoryOptions& options = {});
 
+// Everything the inverse controller tracks, in one call: the tissue points' trajectories,
+// then (when jawPoints is not empty) the markers moved by the jaw poses fitted to jawPoints.
+Trajectories motionTargets(const std::vector<ControlPoint>& tissuePoints, const std::vector<ControlPoint>& jawPoints,
+                           const std::vector<ControlPoint>& markers, const std::vector<DisplacementField>& fromTf1,
+                           const std::vector<double>& tfTimes, const TrajectoryOptions& options = {});
+
 // The targets of a then those of b (same times; InputError otherwise or for a repeated name).
 Trajectories combineTrajectories(const Trajectories& a, const Trajectories& b);
 

@@ -63,6 +63,26 @@ TEST(SpatialAverage, NoiseVarianceDropsByTheNumberOfVoxelsInTheSphere) {
   EXPECT_NEAR(ratio * N, 1.0, 0.1);
 }
 
+TEST(SpatialAverage, BiasOnASmoothFieldIsTheStencilsSecondMoment) {
+  // Taylor: mean over the stencil - u(p) = 1/(2N) sum_o o^T H o + O(h^4); for the 7-point
+  // stencil of 1.875 mm voxels and r = 2 mm that is h^2/7 times the Laplacian.
+  const double h = 1.875, k = 2 * M_PI / 30.0;  // wavelength 30 mm, tongue-sized
+  auto u = [&](const Vec3& x) { return Vec3(3 * std::sin(k * x.x() + 0.2) * std::cos(k * x.y()), 2 * std::sin(k * x.z()), 0); };
+  auto laplacian = [&](const Vec3& x) { return Vec3(-2 * k * k * 3 * std::sin(k * x.x() + 0.2) * std::cos(k * x.y()), -k * k * 2 * std::sin(k * x.z()), 0); };
+  const DisplacementField f = DisplacementField::fromFunction({17, 17, 17}, testing::cubeAffine(17, h), "smooth", u);
+  double worstRel = 0, largest = 0;
+  forEachVoxel(f.dims(), [&](int i, int j, int kk) {
+    if (std::min({i, j, kk}) < 2 || std::max({i, j, kk}) > 14) return;
+    const Vec3 x = f.worldOf(i, j, kk);
+    const Vec3 bias = sphereAverage(f, x, 2.0) - f.voxel(i, j, kk), expected = h * h / 7 * laplacian(x);
+    largest = std::max(largest, bias.norm());
+    worstRel = std::max(worstRel, (bias - expected).norm() / (h * h / 7 * 3 * 2 * k * k));
+  });
+  std::printf("[ 2 mm sphere, 1.875 mm voxels ] bias up to %.3f mm on a 3 mm, 30 mm-wavelength field; "
+              "h^2/7 Laplacian matches it within %.1f %% of its maximum\n", largest, 100 * worstRel);
+  EXPECT_LT(worstRel, 0.03);
+}
+
 TEST(SpatialAverage, SamplesOutsideTheGridAreLeftOut) {
   const DisplacementField u = DisplacementField::fromFunction({9, 9, 9}, testing::cubeAffine(9, 1.0), "ramp",
                                                               [](const Vec3& x) { return Vec3(x.x(), 0, 0); });

@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdio>
 #include <filesystem>
 
 #include "src/core/error.h"
+#include "src/core/io_surface.h"
+#include "src/core/io_vtk.h"
 #include "src/motion/trajectories.h"
 #include "tests/motion/motion_test_fields.h"
 
@@ -154,6 +157,68 @@ TEST(Trajectories, TargetsCsvHasTheInverseControllersFormat) {
   core::CsvTable bad = table;
   bad.columns[2] = "tongue01_q";
   EXPECT_THROW(parseTrajectories(bad, "bad.csv"), InputError);
+}
+
+// The template: 40 tongue points and 20 chin points, TF1..TF6 of a motion made of a rigid jaw
+// motion plus a tongue-centred Gaussian deformation (negligible at the chin), sampled at the
+// seeds' 1.875 mm; trajectories with 2 mm averaging against the analytic motion.
+TEST(Trajectories, TemplateTongueAndJawEndToEnd) {
+  const std::filesystem::path dir = std::filesystem::path(OROSIM_SOURCE_DIR) / "data" / "template";
+  const core::VolumeMesh tongue = core::readVtu((dir / "tongue.vtu").string());
+  const core::TriMesh mandible = core::readSurface((dir / "mandible.obj").string());
+  const std::vector<ControlPoint> tissue = selectTongueControlPoints(tongue, {}, "template tongue");
+  const std::vector<ControlPoint> jaw = selectJawControlPoints(mandible, {}, "template mandible");
+  Vec3 lo = Vec3::Constant(INFINITY), hi = -lo, centre = Vec3::Zero();
+  for (const Vec3& v : tongue.nodes) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v), centre += v;
+  centre = centre / double(tongue.numNodes()) + Vec3(-5, 0, 10);  // towards the dorsum, away from the chin
+  for (const ControlPoint& c : jaw) lo = lo.cwiseMin(c.position), hi = hi.cwiseMax(c.position);
+  const double h = 1.875;
+  const Vec3 margin = Vec3::Constant(8);
+  const Eigen::Vector3i n = (((hi - lo + 2 * margin) / h).array().ceil().cast<int>() + 1).matrix();
+  Eigen::Matrix4d aff = Eigen::Matrix4d::Identity();
+  aff.topLeftCorner<3, 3>() *= h;
+  aff.topRightCorner<3, 1>() = lo - margin;
+  const std::vector<double> times = {0, 0.05, 0.1, 0.15, 0.2, 0.25};
+  std::vector<RigidTransform> rigid;
+  auto motion = [&](std::size_t f, const Vec3& x) {
+    const double s = std::sin(M_PI * times[f] / 0.25 * 0.5);
+    const Vec3 bump = s * 3.0 * std::exp(-(x - centre).squaredNorm() / (2 * 9.0 * 9.0)) * Vec3(0.6, 0.2, 0.77);
+    return Vec3(rigid[f](x) - x + bump);
+  };
+  std::vector<DisplacementField> fields;
+  for (std::size_t f = 0; f < times.size(); ++f) {
+    RigidTransform T;
+    T.R = Eigen::AngleAxisd(-0.08 * times[f] / 0.25, Vec3(0, 1, 0)).toRotationMatrix();  // opening
+    T.t = Vec3(0, 0, -1.0 * times[f] / 0.25);
+    rigid.push_back(T);
+    if (f > 0)
+      fields.push_back(DisplacementField::fromFunction({n[0], n[1], n[2]}, aff, "T(1->" + std::to_string(f + 1) + ")",
+                                                       [&](const Vec3& x) { return motion(f, x); }));
+  }
+  const std::vector<ControlPoint> markers = {{"lower_incisor", Vec3(-1.5, 0, -2.5), -1}};
+  const Trajectories t = motionTargets(tissue, jaw, markers, fields, times);
+  ASSERT_EQ(t.names.size(), 41u);
+  EXPECT_EQ(t.names.back(), "marker:lower_incisor");
+  double tongueErr = 0, markerErr = 0, jawRms = 0;
+  for (std::size_t f = 0; f < times.size(); ++f) {
+    for (std::size_t i = 0; i < tissue.size(); ++i)
+      tongueErr = std::max(tongueErr, (t.positions[f][i] - (tissue[i].position + motion(f, tissue[i].position))).norm());
+    markerErr = std::max(markerErr, (t.positions[f][40] - rigid[f](markers[0].position)).norm());
+  }
+  for (const RigidFit& p : jawPoses(jaw, fields)) jawRms = std::max(jawRms, p.rmsResidual);
+  double bumpAtJaw = 0;  // the non-rigid part the jaw fit sees
+  for (const ControlPoint& c : jaw) bumpAtJaw = std::max(bumpAtJaw, (motion(times.size() - 1, c.position) - (rigid.back()(c.position) - c.position)).norm());
+
+  std::printf("[ template, 40 tongue + 20 chin points, 1.875 mm grid %dx%dx%d ] tongue error max %.4f mm "
+              "(2 mm averaging bias and interpolation), marker error %.4f mm, jaw fit rms %.4f mm (non-rigid motion "
+              "at the jaw points up to %.4f mm)\n",
+              n[0], n[1], n[2], tongueErr, markerErr, jawRms, bumpAtJaw);
+  // Bias of the 7-point average h^2/7 |Laplacian u| with |Laplacian u| <= 3 * 3 mm / 9^2 mm^2:
+  // 0.056 mm, plus trilinear interpolation's about as much.
+  EXPECT_LT(tongueErr, 0.12);
+  // The jaw fit sees only the rigid motion and what is left of the Gaussian at the chin.
+  EXPECT_LT(bumpAtJaw, 0.03);
+  EXPECT_LT(markerErr, 0.01);
 }
 
 }  // namespace

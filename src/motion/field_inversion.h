@@ -8,7 +8,9 @@
 // F(v) = v + u(x + v) = 0 with the interpolant's gradient (J = I + grad u, backtracking on
 // |F|) takes over from the best fixed-point iterate. The field is checked first: a Jacobian
 // determinant det(I + grad u) <= 0 at any voxel of the region of interest is an InputError
-// naming the voxel (the map folds and has no inverse there).
+// naming the voxel (the map folds and has no inverse there). u is sampled by its own
+// OutsidePolicy where x + v leaves the grid (Edge: the boundary values; Throw: InputError);
+// the result has u's grid and policy.
 #pragma once
 #include <cstddef>
 

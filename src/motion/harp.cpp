@@ -227,24 +227,25 @@ Eigen::Vector3d HarpSlice::worldOf(const Eigen::Vector2d& p) const {
 PhaseSolution HarpSlice::refine(const HarpFrame& frame, const Eigen::Vector2d& target, const Eigen::Vector2d& previous,
                                 const Eigen::Vector2d& predicted, const std::vector<Eigen::Vector2d>& extra,
                                 int& restarts) const {
+  const Eigen::Vector2d centre = options_.predict ? predicted : previous;
   const double limit = options_.maxStep * periodPixels_;
-  auto accepted = [&](const PhaseSolution& s) { return s.converged && (s.pixel - previous).norm() <= limit; };
-  PhaseSolution s = frame.solve(target, previous, options_);
+  auto accepted = [&](const PhaseSolution& s) { return s.converged && (s.pixel - centre).norm() <= limit; };
+  PhaseSolution s = frame.solve(target, centre, options_);
   if (accepted(s)) return s;
   ++restarts;
-  std::vector<Eigen::Vector2d> guesses{predicted};
+  std::vector<Eigen::Vector2d> guesses{previous, predicted};
   guesses.insert(guesses.end(), extra.begin(), extra.end());
   for (int r = 0; r < options_.ringGuesses; ++r) {
     const double a = 2 * kPi * r / options_.ringGuesses;
-    guesses.push_back(previous + 0.25 * periodPixels_ * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    guesses.push_back(centre + 0.25 * periodPixels_ * Eigen::Vector2d(std::cos(a), std::sin(a)));
   }
   PhaseSolution best;
   double bestDistance = std::numeric_limits<double>::infinity();
   for (const Eigen::Vector2d& g : guesses) {
     const PhaseSolution c = frame.solve(target, g, options_);
-    if (accepted(c) && (c.pixel - predicted).norm() < bestDistance) {
+    if (accepted(c) && (c.pixel - centre).norm() < bestDistance) {
       best = c;
-      bestDistance = (c.pixel - predicted).norm();
+      bestDistance = (c.pixel - centre).norm();
     }
   }
   return best;

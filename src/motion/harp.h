@@ -13,13 +13,15 @@
 // Tracking. Two tag directions (two acquisitions, e.g. horizontal and vertical line tags)
 // give a phase vector a(p, t) = (a1, a2). A material point at p0 at TF1 (t = 0) is at p_t
 // with W(a(p_t, t) - a(p0, 0)) = 0 (W wraps to (-pi, pi]); this is solved frame after frame
-// by Newton-Raphson, p <- p - [grad a]^{-1} W(a(p) - a*), starting from the previous frame's
-// position (Osman et al. 2000). The motion between frames must stay below half a tag period,
-// otherwise the solution jumps a tag. Refinement: when Newton fails (no convergence, a
-// singular phase gradient, no tissue there, or a solution farther than maxStep from the
-// prediction), it restarts from the constant-velocity prediction and a ring of guesses
-// around the previous position, keeping the converged solution nearest the prediction; the
-// dense tracker also restarts from its already tracked neighbours' solutions.
+// by Newton-Raphson, p <- p - [grad a]^{-1} W(a(p) - a*). Osman et al. 2000 start from the
+// previous frame's position, so the motion between frames must stay below half a tag period
+// or the solution jumps a tag; by default (predict) Newton starts from the constant-velocity
+// prediction 2 p_{t-1} - p_{t-2} instead, so only the change of the per-frame motion must
+// stay below it (tissue starts from rest at TF1). A solution is accepted when it converged
+// inside tissue within maxStep tag periods of that start. Refinement: otherwise Newton
+// restarts from the previous position, the prediction, a ring of guesses a quarter period
+// around the start and (dense tracker) the already tracked neighbours' solutions, and keeps
+// the accepted solution nearest the start.
 //
 // Positions are in world mm (in the slice plane); displacements are in-plane projections
 // of the 3D motion of whatever material is in the slice.
@@ -38,9 +40,10 @@ struct HarpOptions {
   double rolloff = 0.3;          // outer fraction of the radius where the filter falls to 0
   double phaseTolerance = 1e-4;  // rad, Newton stops when both wrapped residuals are below
   int maxIterations = 25;
-  double maxStep = 0.45;         // largest motion between frames, in tag periods
+  double maxStep = 0.45;         // largest distance of a solution from its start, in tag periods
   double minMagnitude = 0.25;    // tissue: harmonic magnitude >= this x the frame's 95th percentile
   int ringGuesses = 8;           // restart guesses on a ring of a quarter tag period
+  bool predict = true;           // start from the constant-velocity prediction (else previous)
 };
 
 class HarmonicImage {

@@ -30,7 +30,12 @@ struct InPlaneMotion {
   Eigen::Vector3d reference(const Eigen::Vector3d& x, double s) const {
     const Eigen::AngleAxisd inverse(-s * angle, normal);
     Eigen::Vector3d X = x;
-    for (int it = 0; it < 60; ++it) X = centre + inverse * (x - centre - s * bump(X));
+    for (int it = 0; it < 60; ++it) {
+      const Eigen::Vector3d next = centre + inverse * (x - centre - s * bump(X));
+      const bool done = (next - X).squaredNorm() < 1e-26;
+      X = next;
+      if (done) break;
+    }
     return X;
   }
 };

@@ -164,3 +164,56 @@ TEST(HarpSlice, MismatchedSeriesAreInputErrors) {
                          {image, image}, u, v),
                InputError);
 }
+
+// Tissue accelerating from rest along the first tag direction, steps of 0.6 to 3.4 mm (0.57
+// tag period) between frames: started from the previous position (Osman et al. 2000) the
+// last step lands one tag short; the constant-velocity prediction keeps it.
+TEST(HarpTracking, PredictionFollowsStepsAboveHalfATagPeriod) {
+  const SliceGeometry g = phantom::centredSlice(SliceOrientation::Axial, 40);
+  const Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
+  const double steps[] = {0.0, 0.6, 1.6, 2.5, 3.4};  // mm per frame
+  std::vector<double> offset{0.0};
+  for (int t = 1; t < 5; ++t) offset.push_back(offset.back() + steps[t]);
+  SpammOptions o;
+  o.tissue = phantom::ellipsoidTissue;
+  std::vector<core::Image> first, second;
+  TagSpec a, b;
+  b.direction = Eigen::Vector3d::UnitY();
+  for (int t = 0; t < 5; ++t) {
+    const ReferenceMap map = [&, t](const Eigen::Vector3d& x) -> Eigen::Vector3d { return x - offset[t] * direction; };
+    o.time = 0.05 * t;
+    o.tags = {a};
+    o.seed = 50 + 2 * std::uint64_t(t);
+    first.push_back(spammSlice(g, map, o));
+    o.tags = {b};
+    ++o.seed;
+    second.push_back(spammSlice(g, map, o));
+  }
+  for (const bool predict : {false, true}) {
+    HarpOptions options;
+    options.predict = predict;
+    const HarpSlice harp(first, second, a, b, options);
+    double sum = 0;
+    int n = 0, lost = 0;
+    for (double u = -16; u <= 12; u += 4)
+      for (double v = -12; v <= 12; v += 4) {
+        const Eigen::Vector3d X(u, v, 0);
+        const HarpTrack track = harp.track(X);
+        if (!track.tracked.back()) {
+          ++lost;
+          continue;
+        }
+        sum += (track.positions.back() - (X + offset.back() * direction)).squaredNorm();
+        ++n;
+      }
+    const double rms = std::sqrt(sum / n);
+    std::printf("HARP steps up to 0.57 tag period, %s: %d of %d points lost, final-frame RMS error %.3f mm\n",
+                predict ? "constant-velocity start" : "previous-position start", lost, n + lost, rms);
+    if (predict) {
+      EXPECT_EQ(lost, 0);
+      EXPECT_LT(rms, 0.3);
+    } else {
+      EXPECT_NEAR(rms, 6.0, 0.3);  // one tag period behind (or lost: no solution near the start)
+    }
+  }
+}

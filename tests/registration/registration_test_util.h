@@ -52,17 +52,21 @@ class ThinPlateWarp {
   Eigen::MatrixXd coef_;
 };
 
-// A random TPS warp: `k` centres drawn from the rows of p, displacements of RMS `amplitude`.
-inline ThinPlateWarp randomWarp(const PointSet& p, int k, double amplitude, unsigned seed) {
+// A random TPS warp: `k` centres uniform in the bounding box of p, random displacements scaled
+// so that the mean displacement of p's points is `meanDisplacement`.
+inline ThinPlateWarp randomWarp(const PointSet& p, int k, double meanDisplacement, unsigned seed) {
   std::mt19937 rng(seed);
-  std::uniform_int_distribution<int> pick(0, static_cast<int>(p.rows()) - 1);
-  std::normal_distribution<double> nd(0.0, amplitude / std::sqrt(static_cast<double>(p.cols())));
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> nd;
+  const Eigen::RowVectorXd lo = p.colwise().minCoeff(), hi = p.colwise().maxCoeff();
   PointSet c(k, p.cols()), d(k, p.cols());
-  for (int i = 0; i < k; ++i) {
-    c.row(i) = p.row(pick(rng));
-    for (Eigen::Index j = 0; j < p.cols(); ++j) d(i, j) = nd(rng);
-  }
-  return ThinPlateWarp(c, d);
+  for (int i = 0; i < k; ++i)
+    for (Eigen::Index j = 0; j < p.cols(); ++j) {
+      c(i, j) = lo[j] + u(rng) * (hi[j] - lo[j]);
+      d(i, j) = nd(rng);
+    }
+  const double unit = (ThinPlateWarp(c, d)(p) - p).rowwise().norm().mean();
+  return ThinPlateWarp(c, d * (meanDisplacement / unit));
 }
 
 // Keeps each row with probability 1 - missing.

@@ -4,12 +4,14 @@
 // the 4 s target. The baseline measured in the same run is one full CHOLMOD factorisation of
 // the tongue's step matrix.
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 
 #include "fem/component_builder.h"
 #include "fem/fe_solver.h"
 #include "fem/linear_solver.h"
+#include "src/core/log.h"
 #include "src/template/generator.h"
 
 using namespace orosim;
@@ -21,6 +23,7 @@ static double since(Clock::time_point t) { return std::chrono::duration<double>(
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;
   const bool reuse = argc > 2 && std::string(argv[2]) == "reuse";
+  if (std::getenv("OROSIM_DEBUG")) core::setLogLevel(core::LogLevel::Debug);  // every Newton iteration
   const tmpl::Template t = tmpl::generateTemplate(tmpl::TemplateParams{});
   core::FeComponentSpec spec = t.model.components.at(0);
   if (const char* k = std::getenv("STIFFENING")) spec.muscleMaterial.params["stiffening"] = std::atof(k);
@@ -69,6 +72,7 @@ int main(int argc, char** argv) {
   const long assembliesBefore = model->assemblyCount();
   const double assemblyBefore = model->assemblySeconds();
   t0 = Clock::now();
+  const std::clock_t c0 = std::clock();  // process CPU time: steadier than wall on a shared machine
   for (int i = 0; i < steps; ++i) {
     const SolveStats st = solver.step(h);
     newton += st.newtonIterations;
@@ -77,6 +81,7 @@ int main(int argc, char** argv) {
     retries += st.retries;
   }
   const double wall = since(t0);
+  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
   const double target = 4.0 * seconds;
   std::printf("%d steps of %.0f ms%s: %.2f Newton iterations, %.2f factorisations, %.2f multiplier updates per step, %d retries\n",
               steps, 1e3 * h, reuse ? " (factor reuse)" : "", double(newton) / steps, double(facts) / steps,
@@ -84,6 +89,7 @@ int main(int argc, char** argv) {
   std::printf("wall %.2f s for %.2f s of motion: %.2f x the 4 s-per-second target (%.1f factorisation-equivalents per step)\n",
               wall, seconds, wall / target, wall / steps / factor);
   const double tf = solver.linearSolver().factorizationSeconds(), ta = model->assemblySeconds() - assemblyBefore;
+  std::printf("cpu %.2f s for %.2f s of motion: %.2f x the target\n", cpu, seconds, cpu / target);
   std::printf("time split: factorisations %.0f %% (%.1f ms each), %ld assemblies %.0f %% (%.1f per step), other %.0f %%\n",
               100 * tf / wall, 1e3 * tf / std::max(facts, 1), model->assemblyCount() - assembliesBefore, 100 * ta / wall,
               double(model->assemblyCount() - assembliesBefore) / steps, 100 * (1 - (tf + ta) / wall));

@@ -162,28 +162,51 @@ Vector FeModel::restPositions() const {
   return x;
 }
 
+namespace {
+constexpr int kChunk = 8;  // quadrature points stacked into one element-matrix product
+}
+
 template <int N>
 void FeModel::volumeTerm(int e, const Vector& x, double& v, Eigen::Matrix<double, 3 * N, 1>& dv,
                          Eigen::Matrix<double, 3 * N, 3 * N>* d2v) const {
+  // v = sum_q w0 J, dv = sum_q w0 J g (g_a = spatial gradient of N_a, rows of dN F^-1) and
+  // d2v_(ai)(bj) = sum_q w0 J (g_ai g_bj - g_aj g_bi): one product T = G W G^T over the
+  // stacked points, then d2v = T minus T with each 3x3 block transposed.
+  constexpr int M = 3 * N;
   const core::Cell& c = mesh_.cells[e];
   v = 0;
   dv.setZero();
   if (d2v) d2v->setZero();
-  Eigen::Matrix<double, N, 3> g;
-  for (const QP& q : qp_[e]) {
-    Eigen::Matrix3d F = Eigen::Matrix3d::Zero();
-    for (int a = 0; a < N; ++a) F += x.segment<3>(3 * c.v[a]) * q.dNdX.row(a);
-    const double J = F.determinant();
-    if (!(J > 0)) throw InvertedElement(e, J);
-    g = q.dNdX.template topRows<N>() * F.inverse();  // spatial gradients (rows)
-    const double wj = q.w0 * J;
-    v += wj;
-    for (int a = 0; a < N; ++a) dv.template segment<3>(3 * a) += wj * g.row(a).transpose();
-    if (d2v)
-      for (int a = 0; a < N; ++a)
-        for (int b = 0; b < N; ++b)
-          d2v->template block<3, 3>(3 * a, 3 * b) += wj * (g.row(a).transpose() * g.row(b) - g.row(b).transpose() * g.row(a));
+  Eigen::Matrix<double, N, 3> xe;
+  for (int a = 0; a < N; ++a) xe.row(a) = x.segment<3>(3 * c.v[a]).transpose();
+  Eigen::Matrix<double, M, Eigen::Dynamic, Eigen::ColMajor, M, kChunk> Gs, Gw;
+  const int nq = static_cast<int>(qp_[e].size());
+  for (int q0 = 0; q0 < nq; q0 += kChunk) {
+    const int nc = std::min(kChunk, nq - q0);
+    Gs.resize(M, nc);
+    Gw.resize(M, nc);
+    for (int k = 0; k < nc; ++k) {
+      const QP& q = qp_[e][q0 + k];
+      const auto dN = q.dNdX.template topRows<N>();
+      const Eigen::Matrix3d F = xe.transpose() * dN;
+      const double J = F.determinant();
+      if (!(J > 0)) throw InvertedElement(e, J);
+      const Eigen::Matrix<double, N, 3> g = dN * F.inverse();
+      for (int a = 0; a < N; ++a) Gs.col(k).template segment<3>(3 * a) = g.row(a).transpose();
+      const double wj = q.w0 * J;
+      v += wj;
+      Gw.col(k) = wj * Gs.col(k);
+      dv += Gw.col(k);
+    }
+    if (d2v) d2v->noalias() += Gs * Gw.transpose();
   }
+  if (!d2v) return;
+  for (int a = 0; a < N; ++a)
+    for (int b = a; b < N; ++b) {
+      const Eigen::Matrix3d t = d2v->template block<3, 3>(3 * a, 3 * b);
+      d2v->template block<3, 3>(3 * a, 3 * b) = t - t.transpose();
+      if (b != a) d2v->template block<3, 3>(3 * b, 3 * a) = t.transpose() - t;  // d2v is symmetric
+    }
 }
 
 template <int N>
@@ -201,42 +224,56 @@ double FeModel::elementForce(int e, const Vector& x, Eigen::Matrix<double, 3 * N
   const double stiff = fibre_ ? 1.0 + fibre_->stiffening() * amax : 1.0;
   double energy = 0;
   MaterialResult r;
-  Eigen::Matrix<double, 6, M> B;
+  // Material stiffness sum_q w0 B_q' D_q B_q as one product of the stacked B_q (6 rows a
+  // point) with the stacked w0 D_q B_q; geometric stiffness sum_q w0 dN S dN' on the nodes.
+  Eigen::Matrix<double, Eigen::Dynamic, M, Eigen::ColMajor, 6 * kChunk, M> Bs, DBs;
+  Eigen::Matrix<double, N, N> Gsum = Eigen::Matrix<double, N, N>::Zero();
   Eigen::Matrix<double, N, 3> xe;
   for (int a = 0; a < N; ++a) xe.row(a) = x.segment<3>(3 * c.v[a]).transpose();
-  for (const QP& q : qp_[e]) {
-    const auto dN = q.dNdX.template topRows<N>();
-    const Eigen::Matrix3d F = xe.transpose() * dN;
-    const double J = F.determinant();
-    if (!(J > 0)) throw InvertedElement(e, J);
-    matrix_->evaluate(F, split, r);
-    if (stiff != 1.0) {
-      r.S *= stiff;
-      r.D *= stiff;
-      r.W *= stiff;
+  const int nq = static_cast<int>(qp_[e].size());
+  for (int q0 = 0; q0 < nq; q0 += kChunk) {
+    const int nc = std::min(kChunk, nq - q0);
+    if (Ke) {
+      Bs.resize(6 * nc, M);
+      DBs.resize(6 * nc, M);
     }
-    for (const auto& [b, k] : elementBundles_[e]) fibre_->evaluate(F, bundles_[b].fibres[k], bundles_[b].activation, r);
-    energy += q.w0 * r.W;
-    const Eigen::Matrix<double, N, 3> PG = dN * (F * r.S).transpose();  // rows: (P grad N_a)^T
-    for (int a = 0; a < N; ++a) fe.template segment<3>(3 * a) += q.w0 * PG.row(a).transpose();
-    if (!Ke) continue;
-    for (int a = 0; a < N; ++a) {
-      const double nx = dN(a, 0), ny = dN(a, 1), nz = dN(a, 2);
-      B.template block<1, 3>(0, 3 * a) = nx * F.col(0).transpose();
-      B.template block<1, 3>(1, 3 * a) = ny * F.col(1).transpose();
-      B.template block<1, 3>(2, 3 * a) = nz * F.col(2).transpose();
-      B.template block<1, 3>(3, 3 * a) = nx * F.col(1).transpose() + ny * F.col(0).transpose();
-      B.template block<1, 3>(4, 3 * a) = ny * F.col(2).transpose() + nz * F.col(1).transpose();
-      B.template block<1, 3>(5, 3 * a) = nx * F.col(2).transpose() + nz * F.col(0).transpose();
+    for (int k = 0; k < nc; ++k) {
+      const QP& q = qp_[e][q0 + k];
+      const auto dN = q.dNdX.template topRows<N>();
+      const Eigen::Matrix3d F = xe.transpose() * dN;
+      const double J = F.determinant();
+      if (!(J > 0)) throw InvertedElement(e, J);
+      matrix_->evaluate(F, split, r);
+      if (stiff != 1.0) {
+        r.S *= stiff;
+        r.D *= stiff;
+        r.W *= stiff;
+      }
+      for (const auto& [b, k2] : elementBundles_[e]) fibre_->evaluate(F, bundles_[b].fibres[k2], bundles_[b].activation, r);
+      energy += q.w0 * r.W;
+      const Eigen::Matrix<double, N, 3> PG = dN * (F * r.S).transpose();  // rows: (P grad N_a)^T
+      for (int a = 0; a < N; ++a) fe.template segment<3>(3 * a) += q.w0 * PG.row(a).transpose();
+      if (!Ke) continue;
+      auto B = Bs.template middleRows<6>(6 * k);
+      for (int a = 0; a < N; ++a) {
+        const double nx = dN(a, 0), ny = dN(a, 1), nz = dN(a, 2);
+        B.template block<1, 3>(0, 3 * a) = nx * F.col(0).transpose();
+        B.template block<1, 3>(1, 3 * a) = ny * F.col(1).transpose();
+        B.template block<1, 3>(2, 3 * a) = nz * F.col(2).transpose();
+        B.template block<1, 3>(3, 3 * a) = nx * F.col(1).transpose() + ny * F.col(0).transpose();
+        B.template block<1, 3>(4, 3 * a) = ny * F.col(2).transpose() + nz * F.col(1).transpose();
+        B.template block<1, 3>(5, 3 * a) = nx * F.col(2).transpose() + nz * F.col(0).transpose();
+      }
+      const Eigen::Matrix<double, 6, 6> wD = q.w0 * r.D;
+      DBs.template middleRows<6>(6 * k).noalias() = wD * B;
+      Gsum.noalias() += dN * (q.w0 * r.S) * dN.transpose();
     }
-    const Eigen::Matrix<double, 6, M> DB = q.w0 * r.D * B;
-    Ke->template triangularView<Eigen::Upper>() += B.transpose() * DB;  // symmetric: half the work
-    const Eigen::Matrix<double, N, N> G = q.w0 * dN * r.S * dN.transpose();  // geometric stiffness
+    if (Ke) Ke->noalias() += Bs.transpose() * DBs;
+  }
+  if (Ke)
     for (int a = 0; a < N; ++a)
       for (int b = 0; b < N; ++b)
-        for (int i = 0; i < 3; ++i) (*Ke)(3 * a + i, 3 * b + i) += G(a, b);
-  }
-  if (Ke) Ke->template triangularView<Eigen::StrictlyLower>() = Ke->transpose();
+        for (int i = 0; i < 3; ++i) (*Ke)(3 * a + i, 3 * b + i) += Gsum(a, b);
   if (!split) return energy;
   // Volumetric part on the element volume ratio Jbar = v / V (one pressure per element).
   double K = kappa_, lam = 0;

@@ -104,6 +104,7 @@ void FeSolver::rebuildReduced() {
   Aff_.setFromTriplets(trip.begin(), trip.end());
   Aff_.makeCompressed();
   lin_.reset();
+  factorValid_ = false;
 }
 
 void FeSolver::reduce(const SparseMatrix& A) {
@@ -220,6 +221,7 @@ void FeSolver::relinearize(double penaltyScale) {
   for (ForceTerm* t : terms_) t->add(x_, f, &K);
   formStepMatrix(K, lastCm_, lastCk_, lastCd_, A);
   reduce(A);
+  factorValid_ = false;  // not the step matrix: never reused as one
   if (!lin_.factorize(Aff_)) throw NumericalError("FE solver: the relinearised step system could not be factorised");
   Afull_ = A;
   if (coupling_) {
@@ -275,7 +277,17 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   Vector rTot = Vector::Zero(nz), phi;
   Eigen::MatrixXd B, G;
   double r0 = -1, rPrev = 1e300, lastStep = 1e300;
-  bool haveFactor = false;
+  bool laterSolve = false;  // not the step's first solve: its start may already be converged
+  // Modified Newton (settings_.reuseFactorization, uncoupled solves): the factorisation
+  // of an earlier iteration, solve or step is kept while each iteration still reduces the
+  // residual by `contraction`; iterations that keep it assemble the force only. The
+  // convergence tests are the same, so the answer is that of full Newton.
+  const bool reuse = settings_.reuseFactorization && !coupling_;
+  constexpr double contraction = 0.25;
+  const bool factorFits = reuse && factorValid_ && factorCm_ == cm && factorCk_ == ck && factorCd_ == cd;
+  bool haveFactor = factorFits;
+  // The converged tangent is needed as the next step's damping / trapezoidal tangent.
+  const bool needConvergedK = kind == Kind::Trap || (kind == Kind::BE && s.stiffnessDamping != 0) || !reuse;
   auto freePart = [&](const Vector& R) {
     Vector out(nf);
     for (int i = 0; i < nf; ++i) out[i] = R[free_[i]];
@@ -303,9 +315,17 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   int lsIter = 0, solves = 0;
   for (int evals = 0; evals < 4 * settings_.maxNewtonIterations + 40; ++evals) {
     placeDriven();
-    try {
-      model_.assemble(x, &f, &K);
-      for (ForceTerm* t : terms_) t->add(x, f, &K);
+    // Force only while a kept factorisation is expected to serve the next direction.
+    bool withK = !reuse || !haveFactor;
+    if (reuseLastAssembly_ && lastX_.size() == x.size() && x == lastX_ && lastK_.nonZeros() == K.nonZeros()) {
+      f = lastF_;  // the previous solve ended here with the same multipliers (attempt())
+      K = lastK_;
+      withK = true;
+      reuseLastAssembly_ = false;
+    } else try {
+      reuseLastAssembly_ = false;
+      model_.assemble(x, &f, withK ? &K : nullptr);
+      for (ForceTerm* t : terms_) t->add(x, f, withK ? &K : nullptr);
     } catch (const InvertedElement&) {
       if (!pending || lsIter > 30) throw;
       alpha *= 0.5;  // never step into an inverted configuration
@@ -351,7 +371,22 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     pending = false;
     core::logDebug() << "newton " << solves << ": residual " << rn << " N, last update " << lastStep << " m"
                      << (coupling_ ? ", constraint error " + std::to_string(phiErr) + " m" : std::string());
-    if (r0 < 0) r0 = rn;
+    // Tolerances. The tight one refers to the step: its first residual, or the internal
+    // forces there when larger (a step that starts nearly at rest is not solved to
+    // round-off), so the augmented-Lagrangian solves after the first, which start nearly
+    // converged, are not held to more. The loose (inexact inner) one refers to this solve's
+    // first residual, which shrinks with the multiplier updates.
+    if (r0 < 0) {
+      r0 = rn;
+      if (stepR0_ < 0) {
+        Vector ff(nf);
+        for (int i = 0; i < nf; ++i) ff[i] = f[free_[i]];
+        stepR0_ = std::max(rn, ff.norm());
+      } else {
+        laterSolve = true;
+      }
+    }
+    const double ref = stepR0_;
     lastResidual_ = R;
     st.residual = rn;
     // Converged: (a) the residual is below the absolute floor; (b) it fell by rtol; or (c) the
@@ -361,28 +396,49 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     for (int i = 0; i < nf; ++i) disp = std::max(disp, std::abs(x[free_[i]] - xn[free_[i]]));
     if (nz) disp = std::max(disp, z_.lpNorm<Eigen::Infinity>());
     disp = std::max(disp, 1e-12 * length_);
+    const bool loose = rtolOverride_ > 0;
+    const double rtol = settings_.residualTolerance;
     const bool small = solves > 0 && lastStep <= settings_.displacementTolerance * disp &&
-                       rn <= std::sqrt(rtolOverride_ > 0 ? rtolOverride_ : settings_.residualTolerance) * r0;
+                       rn <= std::sqrt(loose ? rtolOverride_ : rtol) * (loose ? r0 : ref);
     const bool held = phiErr <= settings_.constraintTolerance;
-    const double rtol = rtolOverride_ > 0 ? rtolOverride_ : settings_.residualTolerance;
-    if (held && (rn <= settings_.absoluteForceTolerance || (solves > 0 && rn <= rtol * r0) || small)) {
+    const bool relative = solves > 0 || laterSolve || ref > rn;
+    lastTight_ = held && (rn <= settings_.absoluteForceTolerance || (relative && rn <= rtol * ref));
+    const bool looseMet = loose && solves > 0 && rn <= rtolOverride_ * r0;
+    if (held && (lastTight_ || looseMet || small)) {
       st.newtonIterations = solves;
       // Force and tangent at the converged state: the next step starts here.
+      if (!withK && needConvergedK) {
+        model_.assemble(x, &f, &K);
+        for (ForceTerm* t : terms_) t->add(x, f, &K);
+        withK = true;
+      }
       lastX_ = x;
       lastF_ = f;
-      std::swap(lastK_, K);
+      if (withK) {
+        std::swap(lastK_, K);
+      } else {
+        lastK_.resize(0, 0);  // no tangent here (not needed by the next step)
+        lastX_.resize(0);
+      }
       return st;
     }
     if (solves == settings_.maxNewtonIterations) break;
-    const bool refactor = !settings_.reuseFactorization || !haveFactor || rn > 0.25 * rPrev;
+    const bool refactor = !reuse || !haveFactor || rn > contraction * rPrev;
     if (refactor) {
+      if (!withK) {
+        model_.assemble(x, &f, &K);
+        for (ForceTerm* t : terms_) t->add(x, f, &K);
+      }
       formStepMatrix(K, cm, ck, cd, A);
       reduce(A);
+      factorValid_ = false;
       if (!lin_.factorize(Aff_)) throw Diverged{solves, rn};
       if (coupling_) couplingSchur(A, coupling_->drivenJacobian(), B);
       Afull_ = A;
       ++st.factorizations;
       haveFactor = true;
+      factorValid_ = true;
+      factorCm_ = cm, factorCk_ = ck, factorCd_ = cd;
     }
     xPrev = x;
     if (coupling_) {
@@ -457,6 +513,7 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
     double& r;
     ~ResetTolerance() { r = 0; }
   } resetTol{rtolOverride_};
+  stepR0_ = -1;
   for (int aug = 0;; ++aug) {
     rtolOverride_ = tight ? 0.0 : loose;
     const SolveStats s = newton(h, kind, x, xn, vn, Fn);
@@ -468,9 +525,12 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
     double err = 0;
     for (double j : jb) err = std::max(err, std::abs(j - 1));
     total.volumeError = err;
+    core::logDebug() << "augmented " << aug << (tight ? " (tight)" : " (loose)") << ": max |Jbar - 1| " << err;
     if (tight && err <= model_.settings().volumeTolerance) break;
     if (err <= model_.settings().volumeTolerance) {
-      tight = true;  // converge the inner solve with these multipliers
+      if (lastTight_) break;  // the loose solve already met the tight tolerance
+      tight = true;  // converge the inner solve with these multipliers, from where it ended
+      reuseLastAssembly_ = true;
       continue;
     }
     if (aug >= settings_.maxAugmentedIterations)

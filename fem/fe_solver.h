@@ -18,14 +18,14 @@ enum class Integrator { BackwardEuler, Trapezoidal };
 struct SolverSettings {
   Integrator integrator = Integrator::BackwardEuler;
   int maxNewtonIterations = 30;
-  double residualTolerance = 1e-8;      // relative to the first residual of the solve
+  double residualTolerance = 1e-8;      // relative to max(first residual of the step, |internal force| there)
   double absoluteForceTolerance = 1e-10; // N: converged when the residual is below this
   double displacementTolerance = 1e-9;  // last update relative to the displacement in the solve
   bool lineSearch = true;
   int maxAugmentedIterations = 30;  // hard incompressibility
   double augmentedInnerTolerance = 1e-4;  // relative residual of the inner solves before the last (<= rtol: all tight)
   int maxRetries = 4;               // step halvings after an inversion or a diverging Newton
-  bool reuseFactorization = false;  // modified Newton; refactorises when convergence slows
+  bool reuseFactorization = false;  // modified Newton across iterations and steps (uncoupled); refactorises when an iteration reduces the residual by less than 4x
   double constraintTolerance = 1e-10;  // m: coupling position constraints at convergence
 };
 
@@ -156,6 +156,11 @@ class FeSolver {
   double length_ = 1;
   double loadScale_ = 1;  // static load stepping: fraction of gravity applied
   double rtolOverride_ = 0;
+  bool factorValid_ = false;  // lin_ holds the step matrix with these coefficients
+  double factorCm_ = 0, factorCk_ = 0, factorCd_ = 0;
+  double stepR0_ = -1;              // first residual of the current step (attempt)
+  bool lastTight_ = false;          // the last Newton solve met the tight residual tolerance
+  bool reuseLastAssembly_ = false;  // the next solve starts where the last ended, same forces
   double lastCm_ = 0, lastCk_ = 1, lastCd_ = 0;  // the last system's A = cm M + ck K + cd Kn  // inexact augmented-Lagrangian inner tolerance (0: settings')
   // Coupling: driven DOFs (3 per driven node), the full-pattern entries coupling free rows
   // to driven columns (value index, free row, driven column) and driven to driven, the trial

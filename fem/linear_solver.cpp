@@ -6,7 +6,38 @@
 
 #include "src/core/error.h"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace orosim::fem {
+
+namespace {
+// Caps the OpenMP teams of the calling thread (the num_threads clause of CHOLMOD's regions
+// is bounded by the dynamic-team limit, which is at most max-threads) for one scope.
+class OpenMpCap {
+ public:
+  explicit OpenMpCap(int n) {
+#ifdef _OPENMP
+    dynamic_ = omp_get_dynamic();
+    threads_ = omp_get_max_threads();
+    omp_set_dynamic(1);
+    omp_set_num_threads(n);
+#endif
+  }
+  ~OpenMpCap() {
+#ifdef _OPENMP
+    omp_set_num_threads(threads_);
+    omp_set_dynamic(dynamic_);
+#endif
+  }
+  OpenMpCap(const OpenMpCap&) = delete;
+  OpenMpCap& operator=(const OpenMpCap&) = delete;
+
+ private:
+  int dynamic_ = 0, threads_ = 1;
+};
+}  // namespace
 
 struct LinearSolver::Impl {
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
@@ -31,6 +62,7 @@ bool LinearSolver::factorize(const Eigen::SparseMatrix<double>& A) {
     std::chrono::steady_clock::time_point t;
     ~Timer() { acc += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); }
   } timer{seconds_, start};
+  const OpenMpCap cap(threads_);
   if (!impl_->analysed) {
     impl_->llt.analyzePattern(A);
     impl_->analysed = true;

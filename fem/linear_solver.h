@@ -1,6 +1,13 @@
 // Sparse symmetric solves for the FE system: CHOLMOD supernodal Cholesky (on OpenBLAS) with
 // the pattern analysed once, and UMFPACK LU as the fall-back when the matrix is not
 // positive definite (e.g. geometric softening under compression).
+//
+// Threads: CHOLMOD's supernodal factorisation opens OpenMP regions with a fixed team of 4
+// (CHOLMOD_OMP_NUM_THREADS) whatever OMP_NUM_THREADS says. On this project's 2-core
+// machines the team's wake-ups cost more than the work: one factorisation of the tongue
+// took 23 ms with them and 9 ms without. factorize() therefore runs with at most
+// `threads()` OpenMP threads (default 1: dynamic teams capped at that size), and restores
+// the caller's OpenMP settings afterwards.
 #pragma once
 #include <Eigen/SparseCore>
 #include <memory>
@@ -20,6 +27,8 @@ class LinearSolver {
   int factorizations() const { return count_; }
   double factorizationSeconds() const { return seconds_; }
   void reset();  // forget the analysed pattern (call when the pattern changes)
+  void setThreads(int n) { threads_ = n < 1 ? 1 : n; }
+  int threads() const { return threads_; }
 
  private:
   struct Impl;
@@ -27,6 +36,7 @@ class LinearSolver {
   bool fallback_ = false;
   int count_ = 0;
   double seconds_ = 0;
+  int threads_ = 1;
 };
 
 }  // namespace orosim::fem

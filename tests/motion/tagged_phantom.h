@@ -71,7 +71,7 @@ inline TaggedSeries taggedSeries(const SliceGeometry& slice, const InPlaneMotion
   const Eigen::Matrix3d axes = sliceAxes(slice.orientation);
   out.firstTags.direction = axes.col(0);
   out.secondTags.direction = axes.col(1);
-  options.tissue = ellipsoidTissue;
+  if (!options.tissue) options.tissue = ellipsoidTissue;
   for (int t = 0; t < frames; ++t) {
     const double s = double(t) / (frames - 1);
     const ReferenceMap map = [&motion, s](const Eigen::Vector3d& x) { return motion.reference(x, s); };

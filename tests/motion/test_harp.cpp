@@ -108,13 +108,21 @@ TEST(HarpTracking, NoiseFreeRecoversInPlaneMotionWithinHalfAMillimetre) {
 TEST(HarpTracking, DefaultNoiseSnr20RecoversInPlaneMotionWithinOneMillimetre) {
   const phantom::InPlaneMotion motion;
   const SliceGeometry g = phantom::centredSlice(SliceOrientation::Sagittal);
-  const SpammOptions o;  // default: Rician sigma 0.05, tissue / sigma = 20
+  SpammOptions o;  // default: Rician sigma 0.05, tissue / sigma = 20
   ASSERT_DOUBLE_EQ(o.noiseSigma, 0.05);
-  const Errors e = trackingErrors(harpOf(g, motion, o), motion, g);
-  std::printf("HARP SNR 20: %d points, %d lost, %d restarts, RMS error %.3f mm, max %.3f mm\n", e.points, e.lost,
-              e.restarts, e.rms, e.max);
-  EXPECT_LE(e.lost, e.points / 20);
-  EXPECT_LT(e.rms, 1.0);
+  for (const bool textured : {false, true}) {
+    if (textured) {  // 1-2-1 tags on tissue whose density varies by +-30 % with a ~25 mm period
+      o.flipAngles = spamm121Flips();
+      o.tissue = [](const Eigen::Vector3d& X) {
+        return phantom::ellipsoidTissue(X) * (0.7 + 0.3 * std::sin(X.x() / 4.0) * std::cos(X.z() / 5.0));
+      };
+    }
+    const Errors e = trackingErrors(harpOf(g, motion, o), motion, g);
+    std::printf("HARP SNR 20%s: %d points, %d lost, %d restarts, RMS error %.3f mm, max %.3f mm\n",
+                textured ? ", 1-2-1 tags, textured tissue" : "", e.points, e.lost, e.restarts, e.rms, e.max);
+    EXPECT_LE(e.lost, e.points / 20);
+    EXPECT_LT(e.rms, 1.0);
+  }
 }
 
 TEST(HarpDense, ReferencePositionOfEachPixelMatchesTheInverseMap) {
@@ -128,24 +136,29 @@ TEST(HarpDense, ReferencePositionOfEachPixelMatchesTheInverseMap) {
     o.noiseSigma = sigma;
     const HarpSlice harp = harpOf(g, motion, o);
     const DenseReference dense = harp.denseReference(kFrames - 1);
-    double sum = 0;
-    int n = 0, tissue = 0;
+    double sum = 0, sumAll = 0;
+    int n = 0, tissue = 0, all = 0;
     for (int j = 0; j < g.height; ++j) {
       for (int i = 0; i < g.width; ++i) {
         const Eigen::Vector3d x = dense.reference.worldOf(i, j, 0);
         const Eigen::Vector3d X = motion.reference(x, 1.0);
-        if (!phantom::insideEllipsoid(X, 0.7)) continue;
-        ++tissue;
+        const bool interior = phantom::insideEllipsoid(X, 0.7);
+        tissue += interior;
         if (dense.tracked.at(i, j, 0) == 0) continue;
         const Eigen::Vector3d got(dense.reference.at(i, j, 0, 0), dense.reference.at(i, j, 0, 1),
                                   dense.reference.at(i, j, 0, 2));
+        sumAll += (got - X).squaredNorm();
+        ++all;
+        if (!interior) continue;
         sum += (got - X).squaredNorm();
         ++n;
       }
     }
     const double rms = std::sqrt(sum / std::max(n, 1));
-    std::printf("HARP dense, sigma %.2f: %d of %d interior pixels tracked, %d restarts, RMS error %.3f mm\n", sigma, n,
-                tissue, dense.restarts, rms);
+    // Reported only: up to the tissue edge the band-pass mixes in the background.
+    std::printf("HARP dense, sigma %.2f: %d of %d interior pixels tracked, %d restarts, RMS error %.3f mm; all %d "
+                "tracked pixels (to the edge) %.3f mm\n",
+                sigma, n, tissue, dense.restarts, rms, all, std::sqrt(sumAll / std::max(all, 1)));
     EXPECT_GE(n, 0.95 * tissue);
     EXPECT_LT(rms, sigma == 0 ? 0.5 : 1.0);
   }

@@ -1,5 +1,6 @@
 // The tagged-MRI chain end to end on a 3D motion: SPAMM slices (sagittal, coronal, axial,
-// two each, two tag directions, 5 frames, default noise) of an ellipsoidal tissue whose
+// two each, two tag directions, 5 frames, default noise, the signal averaged over the 6 mm
+// slice thickness at 5 depths) of an ellipsoidal tissue whose
 // Eulerian displacement u(x) = x - X(x) is an analytic divergence-free field (a rotation
 // plus the curls of two Gaussian potentials, ~4-5 mm); HARP's dense reference gives the
 // in-plane projection of u on each slice (checked against the truth, through-plane motion
@@ -39,6 +40,7 @@ DenseReference denseHarp(const SliceGeometry& g) {
   a.direction = axes.col(0);
   b.direction = axes.col(1);
   SpammOptions o;  // default noise: tissue / sigma = 20
+  o.throughPlaneSamples = 5;
   o.tissue = phantom::ellipsoidTissue;
   for (int t = 0; t < kFrames; ++t) {
     const double s = double(t) / (kFrames - 1);

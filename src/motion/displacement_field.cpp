@@ -96,11 +96,8 @@ void DisplacementField::setVoxel(int i, int j, int k, const Vec3& u) {
   for (int c = 0; c < 3; ++c) image_.at(i, j, k, c) = static_cast<float>(u[c]);
 }
 
-Vec3 DisplacementField::sample(const Vec3& x, Mat3* gradient) const {
+void DisplacementField::locate(const Vec3& x, int i0[3], double f[3], bool clamped[3]) const {
   const Vec3 q = indexOf(x);
-  int i0[3];
-  double f[3];
-  bool clamped[3];
   for (int a = 0; a < 3; ++a) {
     const int n = image_.dims[a];
     double qa = q[a];
@@ -116,6 +113,34 @@ Vec3 DisplacementField::sample(const Vec3& x, Mat3* gradient) const {
     i0[a] = std::min(int(std::floor(qa)), n - 2);
     f[a] = qa - i0[a];
   }
+}
+
+bool DisplacementField::sampleInRoi(const Vec3& x, const core::Image& roi, Vec3* u) const {
+  if (!contains(x)) return false;
+  int i0[3];
+  double f[3];
+  bool clamped[3];
+  locate(x, i0, f, clamped);
+  double W = 0;
+  Vec3 sum = Vec3::Zero();
+  for (int dk = 0; dk < 2; ++dk)
+    for (int dj = 0; dj < 2; ++dj)
+      for (int di = 0; di < 2; ++di) {
+        const double w = (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
+        if (w <= 1e-12 || !inRoi(&roi, i0[0] + di, i0[1] + dj, i0[2] + dk)) continue;
+        W += w;
+        sum += w * voxel(i0[0] + di, i0[1] + dj, i0[2] + dk);
+      }
+  if (!(W > 0)) return false;
+  *u = sum / W;
+  return true;
+}
+
+Vec3 DisplacementField::sample(const Vec3& x, Mat3* gradient) const {
+  int i0[3];
+  double f[3];
+  bool clamped[3];
+  locate(x, i0, f, clamped);
   Vec3 u = Vec3::Zero();
   Mat3 dq = Mat3::Zero();  // d u / d index
   for (int c = 0; c < 3; ++c) {

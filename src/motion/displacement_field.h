@@ -64,6 +64,11 @@ class DisplacementField {
   // interpolant; within a cell it is exact, on a cell face the upper cell's is taken.
   Vec3 sample(const Vec3& x, Mat3* gradient) const;
 
+  // Trilinear interpolation over the corners of x's cell that lie in `roi` (nonzero), their
+  // weights renormalised, so no voxel outside the mask contributes. False (u untouched)
+  // when x is outside the grid or no corner with a nonzero weight is in the mask.
+  bool sampleInRoi(const Vec3& x, const core::Image& roi, Vec3* u) const;
+
   // Central differences at voxel (i, j, k) (one-sided on the grid's faces), in world axes.
   Mat3 voxelGradient(int i, int j, int k) const;
   // det(I + voxelGradient).
@@ -83,6 +88,9 @@ class DisplacementField {
   std::string describeVoxel(int i, int j, int k) const;  // "voxel (i j k) at (x y z) mm"
 
  private:
+  // The cell of x: lower corner index, fractions in [0, 1], which axes were clamped (by the
+  // policy: throws for Throw).
+  void locate(const Vec3& x, int i0[3], double f[3], bool clamped[3]) const;
   core::Image image_;
   std::string name_;
   OutsidePolicy outside_;

@@ -2,6 +2,7 @@
 
 #include <Eigen/SVD>
 #include <cmath>
+#include <sstream>
 
 #include "src/core/error.h"
 
@@ -27,30 +28,47 @@ std::vector<Vec3> sphereStencil(const DisplacementField& u, double r) {
 }
 
 namespace {
-Vec3 average(const DisplacementField& u, const std::vector<Vec3>& stencil, const Vec3& x, int* samples) {
-  Vec3 sum = u(x);
-  int n = 1;
-  for (std::size_t s = 1; s < stencil.size(); ++s) {
+Vec3 average(const DisplacementField& u, const std::vector<Vec3>& stencil, const Vec3& x, int* samples,
+             const core::Image* roi) {
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  for (std::size_t s = 0; s < stencil.size(); ++s) {
     const Vec3 y = x + stencil[s];
-    if (!u.contains(y)) continue;
-    sum += u(y);
+    Vec3 v;
+    if (roi) {
+      if (!u.sampleInRoi(y, *roi, &v)) continue;
+    } else if (s == 0) {
+      v = u(y);  // the centre, by the outside policy
+    } else if (u.contains(y)) {
+      v = u(y);
+    } else {
+      continue;
+    }
+    sum += v;
     ++n;
   }
   if (samples) *samples = n;
+  if (n == 0) {
+    std::ostringstream m;
+    m << u.name() << ": no voxel of the region of interest in the averaging sphere around (" << x.x() << " " << x.y() << " " << x.z() << ") mm; expected the point in the tissue";
+    throw InputError(m.str());
+  }
   return sum / n;
 }
 }  // namespace
 
-Vec3 sphereAverage(const DisplacementField& u, const Vec3& x, double r, int* samples) {
-  return average(u, sphereStencil(u, r), x, samples);
+Vec3 sphereAverage(const DisplacementField& u, const Vec3& x, double r, int* samples, const core::Image* roi) {
+  return average(u, sphereStencil(u, r), x, samples, roi);
 }
 
-DisplacementField sphereAverageField(const DisplacementField& u, double r) {
+DisplacementField sphereAverageField(const DisplacementField& u, double r, const core::Image* roi) {
   const std::vector<Vec3> stencil = sphereStencil(u, r);
   DisplacementField out = DisplacementField::zeros(u.dims(), u.image().affine, u.name() + " (averaged in " +
                                                                                     std::to_string(r) + " mm spheres)");
   out.setOutsidePolicy(u.outsidePolicy());
-  forEachVoxel(u.dims(), [&](int i, int j, int k) { out.setVoxel(i, j, k, average(u, stencil, u.worldOf(i, j, k), nullptr)); });
+  forEachVoxel(u.dims(), [&](int i, int j, int k) {
+    out.setVoxel(i, j, k, u.inRoi(roi, i, j, k) ? average(u, stencil, u.worldOf(i, j, k), nullptr, roi) : u.voxel(i, j, k));
+  });
   return out;
 }
 

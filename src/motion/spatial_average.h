@@ -25,9 +25,10 @@ std::vector<Vec3> sphereStencil(const DisplacementField& u, double radiusMm);
 // The mean displacement around point x (mm). `samples`, if given, receives how many stencil
 // points contributed.
 Vec3 sphereAverage(const DisplacementField& u, const Vec3& x, double radiusMm = kDefaultAveragingRadiusMm,
-                   int* samples = nullptr);
+                   int* samples = nullptr, const core::Image* roi = nullptr);
 
-// sphereAverage at every voxel centre.
-DisplacementField sphereAverageField(const DisplacementField& u, double radiusMm = kDefaultAveragingRadiusMm);
+// sphereAverage at every voxel centre (with a roi: at the voxels in it; the others keep u).
+DisplacementField sphereAverageField(const DisplacementField& u, double radiusMm = kDefaultAveragingRadiusMm,
+                                     const core::Image* roi = nullptr);
 
 }  // namespace orosim::motion

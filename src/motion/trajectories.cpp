@@ -19,7 +19,8 @@ Vec3 displacementAt(const DisplacementField& u, const ControlPoint& p, const Tra
       << p.position.z() << ") mm is outside the field's grid; expected every control point inside";
     throw InputError(s.str());
   }
-  return o.averagingRadiusMm > 0 ? sphereAverage(u, p.position, o.averagingRadiusMm) : u(p.position);
+  if (o.averagingRadiusMm > 0 || o.roi) return sphereAverage(u, p.position, o.averagingRadiusMm, nullptr, o.roi);
+  return u(p.position);
 }
 
 void checkTimes(const std::vector<double>& times, std::size_t fields) {

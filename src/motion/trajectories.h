@@ -33,6 +33,9 @@ struct TrajectoryOptions {
   // TF. Empty: every TF as measured.
   std::vector<int> keyFrames;
   TemporalInterpolation interpolation = TemporalInterpolation::Linear;
+  // Optional tissue mask on the fields' grid (TF1 frame, nonzero = tissue): the averages use
+  // voxels inside it only (spatial_average.h).
+  const core::Image* roi = nullptr;
 };
 
 // fromTf1[i] = u_{1->i+2}; tfTimes (s, increasing) has one entry per TF, fromTf1.size() + 1.

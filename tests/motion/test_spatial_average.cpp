@@ -95,5 +95,32 @@ TEST(SpatialAverage, SamplesOutsideTheGridAreLeftOut) {
   EXPECT_NEAR(a.x(), -4 + 6.0 / 11.0, 1e-6);
 }
 
+TEST(SpatialAverage, ARegionOfInterestKeepsOutsideVoxelsOut) {
+  // Tissue for x < 0.5 mm carries u = (x, 0, 0); "air" beyond carries 100 mm of noise-like junk.
+  const int n = 11;
+  DisplacementField u = DisplacementField::zeros({n, n, n}, testing::cubeAffine(n, 1.0), "masked");
+  core::Image roi = u.jacobianDeterminantImage();
+  forEachVoxel(u.dims(), [&](int i, int j, int k) {
+    const Vec3 x = u.worldOf(i, j, k);
+    const bool tissue = x.x() < 0.5;
+    roi.at(i, j, k) = tissue ? 1.f : 0.f;
+    u.setVoxel(i, j, k, tissue ? Vec3(x.x(), 0, 0) : Vec3(100, -100, 100));
+  });
+  // At the last tissue voxel, x = 0, the 33-point stencil keeps the points with n_x <= 0:
+  // 13 with n_x = 0, 9 with n_x = -1, 1 with n_x = -2, so 23 samples of mean x -11/23 mm.
+  int samples = 0;
+  const Vec3 a = sphereAverage(u, Vec3(0, 0, 0), 2.0, &samples, &roi);
+  EXPECT_EQ(samples, 23);
+  EXPECT_NEAR((a - Vec3(-11.0 / 23.0, 0, 0)).norm(), 0, 1e-6);
+  // Off the lattice (x = -0.3): cells straddling the mask use only their tissue corners.
+  const Vec3 b = sphereAverage(u, Vec3(-0.3, 0.2, 0.1), 2.0, nullptr, &roi);
+  EXPECT_LT(std::abs(b.y()) + std::abs(b.z()), 1e-9);  // none of the air's -100 / 100
+  EXPECT_LT(std::abs(b.x()), 2.3);
+  EXPECT_THROW(sphereAverage(u, Vec3(4, 0, 0), 2.0, nullptr, &roi), InputError);
+  const DisplacementField f = sphereAverageField(u, 2.0, &roi);
+  EXPECT_EQ(f.voxel(10, 0, 0), u.voxel(10, 0, 0));  // outside the mask: unchanged
+  EXPECT_NEAR(f.voxel(5, 5, 5).x(), -11.0 / 23.0, 1e-6);
+}
+
 }  // namespace
 }  // namespace orosim::motion

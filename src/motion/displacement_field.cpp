@@ -225,21 +225,20 @@ std::string DisplacementField::describeVoxel(int i, int j, int k) const {
          fmt(worldOf(i, j, k)) + " mm";
 }
 
-void DisplacementField::requireNoFolding(const core::Image* roi) const {
+double DisplacementField::requireNoFolding(const core::Image* roi) const {
   std::size_t folded = 0;
-  double worst = 0;
+  double worst = INFINITY;
   Index3 at{0, 0, 0};
   forEachVoxel(dims(), [&](int i, int j, int k) {
     if (!inRoi(roi, i, j, k)) return;
     const double J = jacobianDeterminant(i, j, k);
-    if (J > 0) return;
-    if (folded == 0 || J < worst) {
+    if (J < worst) {
       worst = J;
       at = {i, j, k};
     }
-    ++folded;
+    if (!(J > 0)) ++folded;
   });
-  if (folded == 0) return;
+  if (folded == 0) return worst;
   std::ostringstream s;
   s << name_ << ": the map x -> x + u(x) folds (Jacobian determinant " << worst << " <= 0) at "
     << describeVoxel(at[0], at[1], at[2]) << "; " << folded << " voxel" << (folded > 1 ? "s" : "")

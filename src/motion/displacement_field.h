@@ -81,7 +81,8 @@ class DisplacementField {
   // Throws InputError naming the field, the voxel (i j k), its world position and the value
   // when det(I + grad u) <= 0 at any voxel with roi != 0 (every voxel when roi is null);
   // the message also counts the folding voxels. `roi` must be a scalar image on this grid.
-  void requireNoFolding(const core::Image* roi = nullptr) const;
+  // Returns the smallest determinant there (inf when the roi is empty).
+  double requireNoFolding(const core::Image* roi = nullptr) const;
   // roi voxel test (true for every voxel when roi is null; InputError on a grid mismatch).
   bool inRoi(const core::Image* roi, int i, int j, int k) const;
 

@@ -79,12 +79,8 @@ PointInversion invertAtPoint(const DisplacementField& u, const Vec3& x, const In
 }
 
 DisplacementField invertField(const DisplacementField& u, const InversionOptions& o, InversionReport* report) {
-  u.requireNoFolding(o.roi);
   InversionReport rep;
-  rep.minJacobian = INFINITY;
-  forEachVoxel(u.dims(), [&](int i, int j, int k) {
-    if (u.inRoi(o.roi, i, j, k)) rep.minJacobian = std::min(rep.minJacobian, u.jacobianDeterminant(i, j, k));
-  });
+  rep.minJacobian = u.requireNoFolding(o.roi);
   DisplacementField v = DisplacementField::zeros(u.dims(), u.image().affine, "inverse of " + u.name());
   v.setOutsidePolicy(u.outsidePolicy());
   double sumIter = 0;

@@ -1,6 +1,6 @@
-// Shared by the SPAMM and HARP tests: an analytic smooth in-plane motion (a rotation about
-// the slice normal plus a Gaussian bump, scaled by s in [0, 1]) of an ellipsoidal tissue,
-// and the tagged slice series it produces.
+// Shared by the SPAMM, HARP and E-IDEA tests: an analytic smooth in-plane motion (a rotation
+// about the slice normal plus a Gaussian bump, scaled by s in [0, 1]) of an ellipsoidal
+// tissue, the tagged slice series it produces, and a divergence-free 3D field.
 #pragma once
 #include <Eigen/Geometry>
 #include <cmath>
@@ -39,6 +39,21 @@ struct InPlaneMotion {
     return X;
   }
 };
+
+// A divergence-free 3D displacement (mm): w x (x - c) + sum grad(g_m) x b_m with Gaussian
+// potentials g_m (amplitude 55 and 45 mm^2, sigma 11 mm); about 4 mm in the ellipsoid.
+inline Eigen::Vector3d solenoidal(const Eigen::Vector3d& x,
+                                  const Eigen::Vector3d& w = Eigen::Vector3d(0.02, -0.05, 0.03)) {
+  const Eigen::Vector3d c(3, -2, 1);
+  Eigen::Vector3d u = w.cross(x - c);
+  const Eigen::Vector3d p[2] = {{10, 4, 6}, {-12, -5, -4}}, b[2] = {{0.3, 1.0, -0.4}, {-0.8, 0.2, 0.6}};
+  const double amplitude[2] = {55.0, 45.0}, s = 11.0;
+  for (int m = 0; m < 2; ++m) {
+    const Eigen::Vector3d d = x - p[m];
+    u += (-d / (s * s) * amplitude[m] * std::exp(-d.squaredNorm() / (2 * s * s))).cross(b[m]);
+  }
+  return u;
+}
 
 // Ellipsoidal tissue with a 1 mm smooth edge, density 1 inside.
 inline double ellipsoidTissue(const Eigen::Vector3d& X) {

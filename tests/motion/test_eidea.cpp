@@ -19,19 +19,7 @@ using namespace orosim::motion;
 
 namespace {
 
-// u = w x (x - c) + sum grad(g_m) x b_m, g_m Gaussians: divergence-free exactly.
-Eigen::Vector3d solenoidal(const Eigen::Vector3d& x) {
-  const Eigen::Vector3d w(0.02, -0.05, 0.03), c(3, -2, 1);
-  Eigen::Vector3d u = w.cross(x - c);
-  const Eigen::Vector3d p[2] = {{10, 4, 6}, {-12, -5, -4}}, b[2] = {{0.3, 1.0, -0.4}, {-0.8, 0.2, 0.6}};
-  const double amplitude[2] = {55.0, 45.0}, s = 11.0;
-  for (int m = 0; m < 2; ++m) {
-    const Eigen::Vector3d d = x - p[m];
-    const Eigen::Vector3d gradG = -d / (s * s) * amplitude[m] * std::exp(-d.squaredNorm() / (2 * s * s));
-    u += gradG.cross(b[m]);
-  }
-  return u;
-}
+using phantom::solenoidal;
 
 using Stacks = std::vector<std::pair<SliceOrientation, std::vector<double>>>;
 const Stacks kThreeStacks = {{SliceOrientation::Sagittal, {-10, 0, 10}}, {SliceOrientation::Coronal, {-12, 0, 12}},

@@ -21,16 +21,9 @@ namespace {
 
 constexpr int kFrames = 5;
 
+// The field of the E-IDEA tests with a larger rotation.
 Eigen::Vector3d solenoidal(const Eigen::Vector3d& x) {
-  const Eigen::Vector3d w(0.03, -0.06, 0.04), c(3, -2, 1);
-  Eigen::Vector3d u = w.cross(x - c);
-  const Eigen::Vector3d p[2] = {{10, 4, 6}, {-12, -5, -4}}, b[2] = {{0.3, 1.0, -0.4}, {-0.8, 0.2, 0.6}};
-  const double amplitude[2] = {55.0, 45.0}, s = 11.0;
-  for (int m = 0; m < 2; ++m) {
-    const Eigen::Vector3d d = x - p[m];
-    u += (-d / (s * s) * amplitude[m] * std::exp(-d.squaredNorm() / (2 * s * s))).cross(b[m]);
-  }
-  return u;
+  return phantom::solenoidal(x, Eigen::Vector3d(0.03, -0.06, 0.04));
 }
 
 DenseReference denseHarp(const SliceGeometry& g) {

@@ -230,3 +230,29 @@ TEST(HarpTracking, PredictionFollowsStepsAboveHalfATagPeriod) {
     }
   }
 }
+
+// Grid tags in one acquisition: both harmonic images come from the same slice (the other
+// direction's peak and the cross terms lie outside the band).
+TEST(HarpTracking, GridTagsInOneAcquisitionTrackAsWell) {
+  const phantom::InPlaneMotion motion;
+  const SliceGeometry g = phantom::centredSlice(SliceOrientation::Sagittal);
+  const Eigen::Matrix3d axes = sliceAxes(g.orientation);
+  SpammOptions o;
+  o.tissue = phantom::ellipsoidTissue;
+  TagSpec a, b;
+  a.direction = axes.col(0);
+  b.direction = axes.col(1);
+  o.tags = {a, b};
+  std::vector<core::Image> grid;
+  for (int t = 0; t < kFrames; ++t) {
+    const double s = double(t) / (kFrames - 1);
+    o.time = 0.1 * t;
+    o.seed = 300 + std::uint64_t(t);
+    grid.push_back(spammSlice(g, [&motion, s](const Eigen::Vector3d& x) { return motion.reference(x, s); }, o));
+  }
+  const Errors e = trackingErrors(HarpSlice(grid, grid, a, b), motion, g);
+  std::printf("HARP grid tags, SNR 20: %d points, %d lost, RMS error %.3f mm, max %.3f mm\n", e.points, e.lost, e.rms,
+              e.max);
+  EXPECT_EQ(e.lost, 0);
+  EXPECT_LT(e.rms, 1.0);
+}

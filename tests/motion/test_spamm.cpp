@@ -176,3 +176,22 @@ TEST(SpammSlice, BadOptionsAreInputErrors) {
   EXPECT_THROW(spammSlice(g, kIdentity, o), InputError);
   EXPECT_THROW(spammSlice(g, ReferenceMap(), noiseFree()), InputError);
 }
+
+TEST(SpammSlice, TissueFromAnImageIsTrilinear) {
+  // A linear density on a rotated, anisotropic 3D grid is reproduced exactly inside it.
+  core::Image image;
+  image.dims = {5, 4, 3};
+  image.affine.block<3, 3>(0, 0) << 0, -2, 0, 1.5, 0, 0, 0, 0, 3;
+  image.affine.block<3, 1>(0, 3) = Eigen::Vector3d(4, -1, 2);
+  image.data.resize(image.numVoxels());
+  const auto density = [](const Eigen::Vector3d& x) { return 0.3 + 0.02 * x.x() - 0.05 * x.y() + 0.01 * x.z(); };
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 5; ++i) image.at(i, j, k) = float(density(image.worldOf(i, j, k)));
+  const ScalarField field = scalarFieldFromImage(image);
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.3, 1.7, 1.2), Eigen::Vector3d(3.9, 0.2, 0.5)}) {
+    const Eigen::Vector3d x = image.worldOf(p.x(), p.y(), p.z());
+    EXPECT_NEAR(field(x), density(x), 1e-6);
+  }
+  EXPECT_EQ(field(image.worldOf(-1.5, 1, 1)), 0.0);  // outside
+}

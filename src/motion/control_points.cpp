@@ -46,10 +46,16 @@ double minPairDistance(const std::vector<ControlPoint>& p) {
 }
 
 namespace {
-std::string pointName(const std::string& prefix, int i) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%02d", i + 1);
-  return prefix + buf;
+// The picked candidates named prefix01, prefix02, ...; element ids when given.
+std::vector<ControlPoint> namedPoints(const std::string& prefix, const std::vector<Vec3>& cand,
+                                      const std::vector<int>& pick, const std::vector<int>& element) {
+  std::vector<ControlPoint> out;
+  for (std::size_t i = 0; i < pick.size(); ++i) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%02d", int(i) + 1);
+    out.push_back({prefix + buf, cand[pick[i]], element.empty() ? -1 : element[pick[i]]});
+  }
+  return out;
 }
 }  // namespace
 
@@ -70,11 +76,7 @@ std::vector<ControlPoint> selectTongueControlPoints(const core::VolumeMesh& tong
     cand.push_back(m);
     element.push_back(int(e));
   }
-  const std::vector<int> pick = farthestPointSample(cand, o.count, o.minSpacing, what);
-  std::vector<ControlPoint> out;
-  for (std::size_t i = 0; i < pick.size(); ++i)
-    out.push_back({pointName(o.prefix, int(i)), cand[pick[i]], element[pick[i]]});
-  return out;
+  return namedPoints(o.prefix, cand, farthestPointSample(cand, o.count, o.minSpacing, what), element);
 }
 
 std::vector<ControlPoint> selectJawControlPoints(const core::TriMesh& mandible, const JawControlPointOptions& o,
@@ -87,10 +89,7 @@ std::vector<ControlPoint> selectJawControlPoints(const core::TriMesh& mandible, 
   std::vector<Vec3> cand;
   for (const Vec3& v : mandible.vertices)
     if (v[o.anteriorAxis] >= front - o.anteriorDepth) cand.push_back(v);
-  const std::vector<int> pick = farthestPointSample(cand, o.count, o.minSpacing, what);
-  std::vector<ControlPoint> out;
-  for (std::size_t i = 0; i < pick.size(); ++i) out.push_back({pointName(o.prefix, int(i)), cand[pick[i]], -1});
-  return out;
+  return namedPoints(o.prefix, cand, farthestPointSample(cand, o.count, o.minSpacing, what), {});
 }
 
 }  // namespace orosim::motion

@@ -96,7 +96,11 @@ void DisplacementField::setVoxel(int i, int j, int k, const Vec3& u) {
   for (int c = 0; c < 3; ++c) image_.at(i, j, k, c) = static_cast<float>(u[c]);
 }
 
-void DisplacementField::locate(const Vec3& x, int i0[3], double f[3], bool clamped[3]) const {
+DisplacementField::CellPosition DisplacementField::locate(const Vec3& x) const {
+  CellPosition c;
+  int* i0 = c.i0;
+  double* f = c.f;
+  bool* clamped = c.clamped;
   const Vec3 q = indexOf(x);
   for (int a = 0; a < 3; ++a) {
     const int n = image_.dims[a];
@@ -113,14 +117,14 @@ void DisplacementField::locate(const Vec3& x, int i0[3], double f[3], bool clamp
     i0[a] = std::min(int(std::floor(qa)), n - 2);
     f[a] = qa - i0[a];
   }
+  return c;
 }
 
 bool DisplacementField::sampleInRoi(const Vec3& x, const core::Image& roi, Vec3* u) const {
   if (!contains(x)) return false;
-  int i0[3];
-  double f[3];
-  bool clamped[3];
-  locate(x, i0, f, clamped);
+  const CellPosition c = locate(x);
+  const int* i0 = c.i0;
+  const double* f = c.f;
   double W = 0;
   Vec3 sum = Vec3::Zero();
   for (int dk = 0; dk < 2; ++dk)
@@ -137,10 +141,10 @@ bool DisplacementField::sampleInRoi(const Vec3& x, const core::Image& roi, Vec3*
 }
 
 Vec3 DisplacementField::sample(const Vec3& x, Mat3* gradient) const {
-  int i0[3];
-  double f[3];
-  bool clamped[3];
-  locate(x, i0, f, clamped);
+  const CellPosition cell = locate(x);
+  const int* i0 = cell.i0;
+  const double* f = cell.f;
+  const bool* clamped = cell.clamped;
   Vec3 u = Vec3::Zero();
   Mat3 dq = Mat3::Zero();  // d u / d index
   for (int c = 0; c < 3; ++c) {

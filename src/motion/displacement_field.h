@@ -91,7 +91,12 @@ class DisplacementField {
  private:
   // The cell of x: lower corner index, fractions in [0, 1], which axes were clamped (by the
   // policy: throws for Throw).
-  void locate(const Vec3& x, int i0[3], double f[3], bool clamped[3]) const;
+  struct CellPosition {
+    int i0[3];
+    double f[3];
+    bool clamped[3];
+  };
+  CellPosition locate(const Vec3& x) const;
   core::Image image_;
   std::string name_;
   OutsidePolicy outside_;

@@ -1,6 +1,6 @@
 #include "src/motion/spatial_average.h"
 
-#include <Eigen/SVD>
+#include <Eigen/LU>
 #include <cmath>
 #include <sstream>
 
@@ -13,9 +13,8 @@ std::vector<Vec3> sphereStencil(const DisplacementField& u, double r) {
     throw InputError(u.name() + ": averaging radius " + std::to_string(r) + " mm; expected a finite radius >= 0");
   std::vector<Vec3> out{Vec3::Zero()};
   const Mat3& A = u.indexToWorld();
-  // |A n| >= sigma_min |n|, so |n_a| <= r / sigma_min bounds the search.
-  const double sigmaMin = Eigen::JacobiSVD<Mat3>(A).singularValues()[2];
-  const int m = int(std::ceil(r / sigmaMin));
+  // |n| = |A^-1 A n| <= ||A^-1||_F |A n|, so |n_a| <= r ||A^-1||_F bounds the search.
+  const int m = int(std::ceil(r * A.inverse().norm()));
   const double r2 = r * r * (1 + 1e-12);
   for (int c = -m; c <= m; ++c)
     for (int b = -m; b <= m; ++b)

@@ -42,6 +42,18 @@ void checkSlice(const core::Image& image, const std::string& what) {
                      std::to_string(image.dims[1]) + ")");
 }
 
+void validateOptions(const HarpOptions& o) {
+  std::ostringstream s;
+  if (!(o.bandRadius > 0 && o.bandRadius < 1)) s << "band radius " << o.bandRadius << " (expected (0, 1) of |w|); ";
+  if (!(o.rolloff >= 0 && o.rolloff <= 1)) s << "rolloff " << o.rolloff << " (expected [0, 1]); ";
+  if (!(o.phaseTolerance > 0)) s << "phase tolerance " << o.phaseTolerance << " (expected > 0 rad); ";
+  if (o.maxIterations < 1) s << "max iterations " << o.maxIterations << " (expected >= 1); ";
+  if (!(o.maxStep > 0 && o.maxStep < 1)) s << "max step " << o.maxStep << " (expected (0, 1) tag periods); ";
+  if (!(o.minMagnitude >= 0 && o.minMagnitude < 1)) s << "min magnitude " << o.minMagnitude << " (expected [0, 1)); ";
+  if (o.ringGuesses < 0) s << "ring guesses " << o.ringGuesses << " (expected >= 0); ";
+  if (!s.str().empty()) throw InputError("HARP options: " + s.str().substr(0, s.str().size() - 2));
+}
+
 }  // namespace
 
 HarmonicImage::HarmonicImage(const core::Image& tagged, const Eigen::Vector3d& waveVector, const HarpOptions& options)
@@ -55,8 +67,7 @@ HarmonicImage::HarmonicImage(const core::Image& tagged, const Eigen::Vector3d& w
       << ") rad/pixel must be non-zero and below the Nyquist limit pi (tag spacing above 2 pixels, tags in the plane)";
     throw InputError(s.str());
   }
-  if (!(options.bandRadius > 0 && options.bandRadius < 1) || !(options.rolloff >= 0 && options.rolloff <= 1))
-    throw InputError("HARP: band radius must be in (0, 1) of the tag frequency and rolloff in [0, 1]");
+  validateOptions(options);
 
   cv::Mat image(height_, width_, CV_64F);
   for (int j = 0; j < height_; ++j)

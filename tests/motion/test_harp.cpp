@@ -92,6 +92,12 @@ TEST(HarpHarmonicImage, PhaseOfStillTagsIsTheTagPhaseAndItsGradientTheTagFrequen
   EXPECT_LT(worstPhase, 1e-5);
   EXPECT_LT(worstGradient, 1e-5);
   EXPECT_THROW(HarmonicImage(image, Eigen::Vector3d(0, 0, 1)), InputError);  // through-plane tags
+  HarpOptions bad;
+  bad.bandRadius = 1.2;
+  EXPECT_THROW(HarmonicImage(image, o.tags[0].waveVector(), bad), InputError);
+  bad = HarpOptions{};
+  bad.maxStep = 0;
+  EXPECT_THROW(HarmonicImage(image, o.tags[0].waveVector(), bad), InputError);
 }
 
 TEST(HarpTracking, NoiseFreeRecoversInPlaneMotionWithinHalfAMillimetre) {

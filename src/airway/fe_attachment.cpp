@@ -57,7 +57,7 @@ FeEmbedding::FeEmbedding(core::VolumeMesh rest, FeRotation rotation) : rest_(std
     const core::Cell& c = rest_.cells[e];
     for (int a = 0; a < c.size(); ++a) boxes_[e].extend(rest_.nodes[c.v[a]]);
   }
-  if (!rest_.cells.empty()) boundary_ = TriangleTree(rest_.boundarySurface());
+  if (!rest_.cells.empty()) boundary_ = core::TriangleTree(rest_.boundarySurface());
 }
 
 Vec3 FeEmbedding::closestNatural(int e, const Vec3& X) const {

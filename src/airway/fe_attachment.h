@@ -11,8 +11,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "src/airway/closest_point.h"
 #include "src/airway/rigid_math.h"
+#include "src/core/closest_point.h"
 #include "src/core/mesh.h"
 
 namespace orosim::airway {
@@ -59,7 +59,7 @@ class FeEmbedding {
   core::VolumeMesh rest_;
   FeRotation rotation_;
   std::vector<Eigen::AlignedBox3d> boxes_;
-  TriangleTree boundary_;
+  core::TriangleTree boundary_;
 };
 
 // Projection of natural coordinates onto the reference cell of type t (Euclidean in xi).

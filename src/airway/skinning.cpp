@@ -53,7 +53,7 @@ int SkinMesh::addFrameMaster(const std::string& name, const Eigen::Isometry3d& r
   m.rest = m.pose = restPose;
   m.origin = restPose.translation();
   if (!restSurface.faces.empty()) {
-    m.tree = std::make_shared<const TriangleTree>(restSurface);
+    m.tree = std::make_shared<const core::TriangleTree>(restSurface);
     m.hasGeometry = true;
   }
   return addMaster(std::move(m));
@@ -64,7 +64,7 @@ int SkinMesh::addFixedMaster(const std::string& name, const core::TriMesh& restS
   m.name = name;
   m.kind = MasterKind::Fixed;
   if (!restSurface.faces.empty()) {
-    m.tree = std::make_shared<const TriangleTree>(restSurface);
+    m.tree = std::make_shared<const core::TriangleTree>(restSurface);
     m.hasGeometry = true;
   }
   return addMaster(std::move(m));

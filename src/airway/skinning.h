@@ -15,8 +15,8 @@
 #include <utility>
 #include <vector>
 
-#include "src/airway/closest_point.h"
 #include "src/airway/fe_attachment.h"
+#include "src/core/closest_point.h"
 #include "src/core/mesh.h"
 
 namespace orosim::airway {
@@ -120,7 +120,7 @@ class SkinMesh {
     std::vector<Vec3> nodes;            // Fe: current node positions
     Eigen::Isometry3d rest = Eigen::Isometry3d::Identity(), pose = Eigen::Isometry3d::Identity();  // Frame
     Vec3 origin = Vec3::Zero();         // Frame: rest origin, for geometry-less frames
-    std::shared_ptr<const TriangleTree> tree;  // Frame / Fixed geometry (shared by copies)
+    std::shared_ptr<const core::TriangleTree> tree;  // Frame / Fixed geometry (shared by copies)
     bool hasGeometry = false;
   };
   struct Influence {

@@ -1,13 +1,11 @@
-#include "src/airway/closest_point.h"
+#include "src/core/closest_point.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 
-namespace orosim::airway {
-
-using core::Vec3;
+namespace orosim::core {
 
 Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   // Voronoi regions of the vertices, edges and face, in barycentric terms.
@@ -31,8 +29,9 @@ Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
   return a + ab * (vb / denom) + ac * (vc / denom);
 }
 
-TriangleTree::TriangleTree(const core::TriMesh& s) : vertices_(s.vertices), faces_(s.faces) {
+TriangleTree::TriangleTree(const TriMesh& s) : vertices_(s.vertices), faces_(s.faces), faceId_(s.faces.size()) {
   if (faces_.empty()) return;
+  std::iota(faceId_.begin(), faceId_.end(), 0);
   std::vector<Vec3> centroids(faces_.size());
   for (std::size_t f = 0; f < faces_.size(); ++f)
     centroids[f] = (vertices_[faces_[f][0]] + vertices_[faces_[f][1]] + vertices_[faces_[f][2]]) / 3.0;
@@ -64,12 +63,15 @@ int TriangleTree::build(int begin, int end, std::vector<Vec3>& centroids) {
                    [&](int i, int j) { return centroids[i][axis] < centroids[j][axis]; });
   std::vector<std::array<int, 3>> f2(order.size());
   std::vector<Vec3> c2(order.size());
+  std::vector<int> id2(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) {
     f2[i] = faces_[order[i]];
     c2[i] = centroids[order[i]];
+    id2[i] = faceId_[order[i]];
   }
   std::copy(f2.begin(), f2.end(), faces_.begin() + begin);
   std::copy(c2.begin(), c2.end(), centroids.begin() + begin);
+  std::copy(id2.begin(), id2.end(), faceId_.begin() + begin);
   const int l = build(begin, mid, centroids);
   const int r = build(mid, end, centroids);
   nodes_[id].left = l;
@@ -78,9 +80,18 @@ int TriangleTree::build(int begin, int end, std::vector<Vec3>& centroids) {
 }
 
 double TriangleTree::distance(const Vec3& p, Vec3* nearest) const {
-  if (faces_.empty()) return std::numeric_limits<double>::infinity();
+  const Hit h = this->nearest(p);
+  if (nearest) *nearest = h.point;
+  return h.distance;
+}
+
+TriangleTree::Hit TriangleTree::nearest(const Vec3& p) const {
+  Hit hit;
+  hit.distance = std::numeric_limits<double>::infinity();
+  if (faces_.empty()) return hit;
   double best2 = std::numeric_limits<double>::infinity();
   Vec3 bestPoint = Vec3::Zero();
+  int bestFace = -1;
   // Depth-first, nearer child first, pruned by box distance.
   std::vector<int> stack{0};
   while (!stack.empty()) {
@@ -94,6 +105,7 @@ double TriangleTree::distance(const Vec3& p, Vec3* nearest) const {
         if (d2 < best2) {
           best2 = d2;
           bestPoint = q;
+          bestFace = faceId_[f];
         }
       }
       continue;
@@ -107,8 +119,10 @@ double TriangleTree::distance(const Vec3& p, Vec3* nearest) const {
       stack.push_back(n.right);
     }
   }
-  if (nearest) *nearest = bestPoint;
-  return std::sqrt(best2);
+  hit.point = bestPoint;
+  hit.face = bestFace;
+  hit.distance = std::sqrt(best2);
+  return hit;
 }
 
-}  // namespace orosim::airway
+}  // namespace orosim::core

@@ -68,11 +68,19 @@ VectorSpline::VectorSpline(std::vector<ProjectedSample> samples, const VectorSpl
     }
     a(m, m) += options_.smoothing / sm.weight;
   }
-  Eigen::LLT<Eigen::MatrixXd> llt(a);
-  if (llt.info() != Eigen::Success)
+  llt_.compute(a);
+  if (llt_.info() != Eigen::Success)
     throw NumericalError("E-IDEA vector spline: the system of " + std::to_string(n) +
                          " samples is not positive definite (coincident samples? raise the smoothing)");
-  coefficients_ = llt.solve(d);
+  coefficients_ = llt_.solve(d);
+}
+
+void VectorSpline::refit(const Eigen::VectorXd& values) {
+  if (values.size() != long(samples_.size()) || !values.allFinite())
+    throw InputError("E-IDEA vector spline: refit needs " + std::to_string(samples_.size()) +
+                     " finite values (got " + std::to_string(values.size()) + ")");
+  for (std::size_t n = 0; n < samples_.size(); ++n) samples_[n].value = values[long(n)];
+  coefficients_ = llt_.solve(values);
 }
 
 Eigen::Matrix3d VectorSpline::kernel(const Eigen::Vector3d& x) const {
@@ -84,9 +92,19 @@ Eigen::Matrix3d VectorSpline::kernel(const Eigen::Vector3d& x) const {
 }
 
 Eigen::Vector3d VectorSpline::displacement(const Eigen::Vector3d& x) const {
+  // Phi(y) e without forming Phi: (a y (y.e) + (2 - a r^2) e) g / 2, or g e (separable).
+  const double a = 1.0 / (options_.width * options_.width);
+  const bool separable = options_.kernel == SplineKernel::Separable;
   Eigen::Vector3d u = Eigen::Vector3d::Zero();
-  for (std::size_t n = 0; n < samples_.size(); ++n)
-    u += kernel(x - samples_[n].position) * samples_[n].direction * coefficients_[long(n)];
+  for (std::size_t n = 0; n < samples_.size(); ++n) {
+    const Eigen::Vector3d y = x - samples_[n].position;
+    const Eigen::Vector3d& e = samples_[n].direction;
+    const double r2 = y.squaredNorm(), cg = coefficients_[long(n)] * std::exp(-0.5 * a * r2);
+    if (separable)
+      u += cg * e;
+    else
+      u += (0.5 * cg) * (a * y.dot(e) * y + (2.0 - a * r2) * e);
+  }
   return u;
 }
 

@@ -19,6 +19,7 @@
 // The displacement is Eulerian: u(x) = x - X(x) at current positions x (mm) of one time
 // frame, as the HARP dense reference gives it.
 #pragma once
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>
 
@@ -67,6 +68,9 @@ class VectorSpline {
   double divergence(const Eigen::Vector3d& x) const { return gradient(x).trace(); }
   // Residual direction . u(position) - value of each sample (mm).
   std::vector<double> residuals() const;
+  const std::vector<ProjectedSample>& samples() const { return samples_; }
+  // New values for the same positions, directions and weights (the factorisation is kept).
+  void refit(const Eigen::VectorXd& values);
 
   // The field on a voxel grid (3 components, mm), `grid` giving dims and affine.
   core::Image sample(const core::Image& grid) const;
@@ -75,6 +79,7 @@ class VectorSpline {
   Eigen::Matrix3d kernel(const Eigen::Vector3d& r) const;
   std::vector<ProjectedSample> samples_;
   VectorSplineOptions options_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::VectorXd coefficients_;
 };
 

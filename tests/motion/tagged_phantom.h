@@ -65,6 +65,20 @@ inline bool insideEllipsoid(const Eigen::Vector3d& X, double factor) {
   return std::pow(X.x() / 32.0, 2) + std::pow(X.y() / 22.0, 2) + std::pow(X.z() / 26.0, 2) < factor * factor;
 }
 
+// Grid points from -half to +half by `step` on each axis whose ellipsoid radius is in
+// [inner, outer) (the evaluation points of the 3D fits).
+inline std::vector<Eigen::Vector3d> ellipsoidGrid(const Eigen::Vector3d& half, const Eigen::Vector3d& step,
+                                                  double inner, double outer) {
+  std::vector<Eigen::Vector3d> points;
+  for (double x = -half.x(); x <= half.x(); x += step.x())
+    for (double y = -half.y(); y <= half.y(); y += step.y())
+      for (double z = -half.z(); z <= half.z(); z += step.z()) {
+        const Eigen::Vector3d p(x, y, z);
+        if (insideEllipsoid(p, outer) && !insideEllipsoid(p, inner)) points.push_back(p);
+      }
+  return points;
+}
+
 inline SliceGeometry centredSlice(SliceOrientation orientation, int n = 48) {
   SliceGeometry g;
   g.orientation = orientation;

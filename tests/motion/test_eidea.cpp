@@ -52,18 +52,14 @@ struct FitErrors {
 // Over a 4 mm grid of points with ellipsoid radius in [inner, outer).
 FitErrors errorsOf(const VectorSpline& spline, double inner, double outer) {
   FitErrors e;
-  int n = 0;
-  for (double x = -32; x <= 32; x += 4)
-    for (double y = -22; y <= 22; y += 4)
-      for (double z = -26; z <= 26; z += 4) {
-        const Eigen::Vector3d p(x, y, z);
-        if (!phantom::insideEllipsoid(p, outer) || phantom::insideEllipsoid(p, inner)) continue;
-        e.rms += (spline.displacement(p) - solenoidal(p)).squaredNorm();
-        e.maxDivergence = std::max(e.maxDivergence, std::abs(spline.divergence(p)));
-        e.maxTruth = std::max(e.maxTruth, solenoidal(p).norm());
-        ++n;
-      }
-  e.rms = std::sqrt(e.rms / n);
+  const std::vector<Eigen::Vector3d> points =
+      phantom::ellipsoidGrid(Eigen::Vector3d(32, 22, 26), Eigen::Vector3d::Constant(4), inner, outer);
+  for (const Eigen::Vector3d& p : points) {
+    e.rms += (spline.displacement(p) - solenoidal(p)).squaredNorm();
+    e.maxDivergence = std::max(e.maxDivergence, std::abs(spline.divergence(p)));
+    e.maxTruth = std::max(e.maxTruth, solenoidal(p).norm());
+  }
+  e.rms = std::sqrt(e.rms / double(points.size()));
   return e;
 }
 

@@ -57,22 +57,19 @@ TEST(EideaFlow, LargeIncompressibleDeformationKeepsVolumeWhereTheLinearFitDoesNo
   const VectorSpline linear(s);
   const IncompressibleFlowFit flow(s);
   double sumLinear = 0, sumFlow = 0, detLinear = 0, detFlow = 0, maxU = 0, maxGrad = 0;
-  int n = 0;
-  for (double x = -28; x <= 28; x += 7)
-    for (double y = -20; y <= 20; y += 5)
-      for (double z = -24; z <= 24; z += 6) {
-        const Eigen::Vector3d p(x, y, z);
-        if (!phantom::insideEllipsoid(p, 0.7)) continue;
-        const Eigen::Vector3d u = p - truthReference(p);
-        maxU = std::max(maxU, u.norm());
-        sumLinear += (linear.displacement(p) - u).squaredNorm();
-        sumFlow += (flow.displacement(p) - u).squaredNorm();
-        const Eigen::Matrix3d g = linear.gradient(p);
-        maxGrad = std::max(maxGrad, g.norm());
-        detLinear = std::max(detLinear, std::abs((Eigen::Matrix3d::Identity() - g).determinant() - 1));
-        detFlow = std::max(detFlow, std::abs(flow.referenceGradient(p).determinant() - 1));
-        ++n;
-      }
+  const std::vector<Eigen::Vector3d> points =
+      phantom::ellipsoidGrid(Eigen::Vector3d(28, 20, 24), Eigen::Vector3d(7, 5, 6), 0.0, 0.7);
+  const int n = int(points.size());
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d u = p - truthReference(p);
+    maxU = std::max(maxU, u.norm());
+    sumLinear += (linear.displacement(p) - u).squaredNorm();
+    sumFlow += (flow.displacement(p) - u).squaredNorm();
+    const Eigen::Matrix3d g = linear.gradient(p);
+    maxGrad = std::max(maxGrad, g.norm());
+    detLinear = std::max(detLinear, std::abs((Eigen::Matrix3d::Identity() - g).determinant() - 1));
+    detFlow = std::max(detFlow, std::abs(flow.referenceGradient(p).determinant() - 1));
+  }
   const double rmsLinear = std::sqrt(sumLinear / n), rmsFlow = std::sqrt(sumFlow / n);
   std::printf("E-IDEA large deformation (%zu samples, %d interior points, max |u| %.2f mm, max |grad u| %.2f): linear "
               "divergence-free RMS %.3f mm, max |det - 1| %.4f; flow fit (%d iterations) RMS %.3f mm, max |det - 1| "

@@ -83,17 +83,14 @@ TEST(EideaFromHarp, ThreeOrientationsOfHarpGiveTheThreeDimensionalMotion) {
 
   const VectorSpline spline(samples);
   double sum = 0, maxDiv = 0, maxU = 0;
-  int n = 0;
-  for (double x = -30; x <= 30; x += 4)
-    for (double y = -20; y <= 20; y += 4)
-      for (double z = -24; z <= 24; z += 4) {
-        const Eigen::Vector3d p(x, y, z);
-        if (!phantom::insideEllipsoid(p, 0.7)) continue;
-        sum += (spline.displacement(p) - solenoidal(p)).squaredNorm();
-        maxDiv = std::max(maxDiv, std::abs(spline.divergence(p)));
-        maxU = std::max(maxU, solenoidal(p).norm());
-        ++n;
-      }
+  const std::vector<Eigen::Vector3d> points =
+      phantom::ellipsoidGrid(Eigen::Vector3d(30, 20, 24), Eigen::Vector3d::Constant(4), 0.0, 0.7);
+  const int n = int(points.size());
+  for (const Eigen::Vector3d& p : points) {
+    sum += (spline.displacement(p) - solenoidal(p)).squaredNorm();
+    maxDiv = std::max(maxDiv, std::abs(spline.divergence(p)));
+    maxU = std::max(maxU, solenoidal(p).norm());
+  }
   const double rms = std::sqrt(sum / n);
   std::printf("HARP in-plane (SNR 20, 3D motion, %d pixels): RMS %.3f mm; E-IDEA from %zu samples at %d interior "
               "points (max |u| %.2f mm): RMS %.3f mm, max |div| %.1e /mm\n",

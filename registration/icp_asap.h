@@ -1,0 +1,69 @@
+// Surface registration of a template to a target by ICP with an As-Similar-As-Possible
+// regulariser (the first seed's E1 = wCorr E_corr + wASAP E_ASAP): each iteration finds
+// symmetric closest-point pairs with rejection (registration/surface_correspondence.h) and
+// moves the template by one local/global ASAP solve with point-to-plane (plus a little
+// point-to-point) correspondence terms (registration/asap_deformation.h). Coarse to fine:
+// the ASAP weight runs through a schedule from stiff to relaxed, each level iterating until
+// no vertex moves more than `tolerance` times the target's bounding-box diagonal.
+//
+// A similarity pre-alignment (alignSimilarity) brings the template near the target first:
+// centroids and principal axes (the four proper sign choices, each refined by similarity
+// ICP, the one with the smallest mean symmetric distance kept), then symmetric
+// point-to-point similarity ICP (Umeyama fits). Unit: that of the inputs (mm for MRI data).
+#pragma once
+#include <vector>
+
+#include "registration/asap_deformation.h"
+#include "registration/surface_correspondence.h"
+#include "src/core/mesh.h"
+
+namespace orosim::registration {
+
+struct IcpAsapOptions {
+  std::vector<double> asapSchedule = {10, 3, 1, 0.3, 0.1};  // wASAP per level, stiff -> relaxed
+  double wCorr = 1;
+  int iterationsPerLevel = 10;
+  double tolerance = 1e-4;      // relative to the target's bounding-box diagonal
+  double pointToPoint = 0.1;    // mu of AsapSolveOptions
+  int localGlobalIterations = 2;
+  bool allowScale = true;       // false: ARAP instead of ASAP
+  EdgeWeights edgeWeights = EdgeWeights::Cotangent;
+  CorrespondenceOptions correspondence;
+};
+
+struct IcpIteration {
+  int level = 0;
+  double wAsap = 0;
+  CorrespondenceStats pairs;  // before this iteration's solve
+  double maxMove = 0;         // largest vertex displacement of the solve
+};
+
+struct IcpAsapResult {
+  core::TriMesh surface;             // the template's connectivity, deformed
+  std::vector<IcpIteration> history;
+  std::vector<double> scales;        // final per-vertex ASAP scales s_i
+};
+
+// InputError when a surface is empty or invalid, the schedule is empty or has a weight <= 0,
+// or wCorr <= 0.
+IcpAsapResult registerIcpAsap(const core::TriMesh& templ, const core::TriMesh& target, const IcpAsapOptions& options = {});
+
+struct SimilarityIcpOptions {
+  bool principalAxes = true;  // false: start from the identity
+  bool allowScale = true;     // false: rigid
+  int maxIterations = 60;
+  double tolerance = 1e-7;    // stop when the mean distance changes by less (relative)
+  CorrespondenceOptions correspondence{true, 3.0, 90};
+};
+
+struct SimilarityIcpResult {
+  Similarity transform;       // moving -> target
+  double meanDistance = 0;    // mean symmetric vertex distance after alignment
+  int iterations = 0;
+};
+
+SimilarityIcpResult alignSimilarity(const core::TriMesh& moving, const core::TriMesh& target,
+                                    const SimilarityIcpOptions& options = {});
+core::TriMesh transformed(const core::TriMesh& m, const Similarity& T);
+
+}  // namespace orosim::registration

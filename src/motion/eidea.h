@@ -17,7 +17,8 @@
 // Separable kernel psi(r) I is the plain component-wise fit, kept for comparison.
 //
 // The displacement is Eulerian: u(x) = x - X(x) at current positions x (mm) of one time
-// frame, as the HARP dense reference gives it.
+// frame, as the HARP dense reference gives it. For large deformation, where div u = 0 no
+// longer keeps volume, see eidea_flow.h.
 #pragma once
 #include <Eigen/Cholesky>
 #include <Eigen/Core>

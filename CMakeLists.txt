@@ -46,6 +46,7 @@ add_subdirectory(acoustics)
 add_subdirectory(src/airway)
 add_subdirectory(src/motion)
 add_subdirectory(registration)
+add_subdirectory(src/phantom)
 add_subdirectory(src/cli)
 
 if(OROSIM_BUILD_TESTS)

@@ -16,5 +16,6 @@ Command addInspectCommand(CLI::App& app);
 Command addSimulateCommand(CLI::App& app);
 Command addAcousticsCommand(CLI::App& app);
 Command addInverseCommand(CLI::App& app);
+Command addPhantomCommand(CLI::App& app);
 
 }  // namespace orosim::cli

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       orosim::cli::addSimulateCommand(app),
       orosim::cli::addAcousticsCommand(app),
       orosim::cli::addInverseCommand(app),
+      orosim::cli::addPhantomCommand(app),
   };
   try {
     app.parse(argc, argv);

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <random>
 
@@ -114,6 +115,34 @@ void writeFileAtomicBinary(const std::string& path, const std::function<void(std
 
 void writeFileAtomic(const std::string& path, const std::string& bytes) {
   writeFileAtomicBinary(path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+}
+
+StagedDirectory::StagedDirectory(const std::string& dir, const std::string& marker, const std::string& command)
+    : dir_(dir), temp_(dir + ".partial") {
+  namespace fs = std::filesystem;
+  if (fs::exists(dir) && !(fs::is_directory(dir) && (fs::is_empty(dir) || fs::exists(fs::path(dir) / marker))))
+    throw InputError(command + ": --out " + dir + " exists and is not an earlier " + command + " output (no " + marker +
+                     "); refusing to replace it");
+  fs::remove_all(temp_);
+  fs::create_directories(temp_);
+}
+
+StagedDirectory::~StagedDirectory() {
+  if (done_) return;
+  std::error_code ec;
+  std::filesystem::remove_all(temp_, ec);
+}
+
+std::string StagedDirectory::file(const std::string& relative) const { return (std::filesystem::path(temp_) / relative).string(); }
+
+void StagedDirectory::commit() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::remove_all(dir_, ec);
+  if (ec) throw IoError(dir_ + ": cannot remove the earlier output (" + ec.message() + ")");
+  fs::rename(temp_, dir_, ec);
+  if (ec) throw IoError(temp_ + ": cannot rename to " + dir_ + " (" + ec.message() + ")");
+  done_ = true;
 }
 
 }  // namespace orosim::core

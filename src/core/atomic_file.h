@@ -39,4 +39,23 @@ class AtomicFile {
   bool done_ = false;
 };
 
+// A whole output directory, written as DIR.partial and renamed over DIR by commit(). An
+// existing DIR is replaced only when it holds `marker` (a file an earlier run of the same
+// command wrote), so a mistyped --out never deletes someone's data: InputError naming
+// `command` otherwise. Without commit() the partial directory is removed.
+class StagedDirectory {
+ public:
+  StagedDirectory(const std::string& dir, const std::string& marker, const std::string& command);
+  ~StagedDirectory();
+  StagedDirectory(const StagedDirectory&) = delete;
+  StagedDirectory& operator=(const StagedDirectory&) = delete;
+  const std::string& path() const { return temp_; }  // write here
+  std::string file(const std::string& relative) const;  // path() / relative
+  void commit();
+
+ private:
+  std::string dir_, temp_;
+  bool done_ = false;
+};
+
 }  // namespace orosim::core

@@ -1,0 +1,59 @@
+// orosim phantom: a virtual speaker with a known truth, written as a speaker dataset
+// (docs/dataset.md) with the truth in DIR/truth/.
+#include <memory>
+
+#include "src/cli/commands.h"
+#include "src/core/log.h"
+#include "src/phantom/phantom.h"
+#include "src/template/params.h"
+
+namespace orosim::cli {
+
+Command addPhantomCommand(CLI::App& app) {
+  struct Opts {
+    std::string out, preset = "mini", params, gravity = "model";
+    int seed = -1, truthRefine = -1;
+    bool contact = false, noCine = false;
+    double asymmetry = 0, stiffness = 1, motionNoise = -1, surfaceNoise = -1;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("phantom", "Make a virtual speaker dataset with a known truth: simulate /@-gis/ on a "
+                                                "refined speaker model and sample it like MRI (surfaces, motion fields, cine)");
+  sub->add_option("--out", o->out, "Dataset directory (written atomically; the truth goes to DIR/truth/)")->required();
+  sub->add_option("--preset", o->preset, "a, b (two speakers, 26 TFs) or mini (coarse, 9 TFs, seconds)")->capture_default_str();
+  sub->add_option("--params", o->params, "JSON template parameters for the speaker's anatomy (replace the preset's)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--seed", o->seed, "Noise seed (default: the preset's)");
+  sub->add_option("--truth-refine", o->truthRefine, "1-to-8 refinements of the truth mesh (default 1)");
+  sub->add_flag("--contact", o->contact, "Effect: tongue-palate contact in the truth");
+  sub->add_option("--gravity", o->gravity, "Effect: model, none, upright or supine gravity in the truth")->capture_default_str();
+  sub->add_option("--asymmetry", o->asymmetry, "Effect: left exciters x (1 + s), right x (1 - s)");
+  sub->add_option("--stiffness-scale", o->stiffness, "Effect: passive tissue moduli x this");
+  sub->add_option("--motion-noise", o->motionNoise, "Gaussian noise on the displacement fields, mm (default 0.3)");
+  sub->add_option("--surface-noise", o->surfaceNoise, "Segmentation noise on the tongue surface, mm (default 0.2)");
+  sub->add_flag("--no-cine", o->noCine, "Skip the cine volumes");
+  return {sub, [o]() {
+            phantom::PhantomOptions p = phantom::phantomPreset(o->preset);
+            if (!o->params.empty()) {
+              const std::string name = p.anatomy.name;
+              p.anatomy = tmpl::readTemplateParams(o->params);
+              p.anatomy.name = name;
+            }
+            if (o->seed >= 0) p.seed = static_cast<unsigned>(o->seed);
+            if (o->truthRefine >= 0) p.truthRefine = o->truthRefine;
+            p.effects.contact = o->contact;
+            p.effects.gravity = o->gravity;
+            p.effects.asymmetry = o->asymmetry;
+            p.effects.stiffnessScale = o->stiffness;
+            if (o->motionNoise >= 0) p.motionNoise = o->motionNoise;
+            if (o->surfaceNoise >= 0) p.surfaceNoise = o->surfaceNoise;
+            p.cine = !o->noCine;
+            const phantom::PhantomReport r = phantom::makePhantom(p, o->out);
+            core::logInfo() << "phantom " << p.name << " written to " << o->out << ": " << p.utterance.frames << " TFs, "
+                            << r.steps << " truth steps on " << r.truthElements << " elements, max displacement "
+                            << r.maxDisplacement << " mm, " << r.wallSeconds << " s";
+            return 0;
+          }};
+}
+
+}  // namespace orosim::cli

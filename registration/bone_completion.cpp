@@ -29,13 +29,22 @@ BoneCompletionResult completePartialBone(const core::TriMesh& templ, const std::
   const PointSet Y = selectRows(V, r.templateSample);
   const PointSet X = selectRows(Xall, strideSample(static_cast<int>(Xall.rows()), o.maxDataPoints));
 
+  // Each later stage starts from the variance the previous one ended with (unless the options
+  // set one): restarting from the data's spread would let the affine and non-rigid stages
+  // squash the template onto the visible part before the variance comes down again.
   r.rigid = cpdRigid(X, Y, o.rigid);
   PointSet Y2 = r.rigid.moved;
+  double sigma2 = r.rigid.stats.sigma2;
   if (o.affine) {
-    r.affine = cpdAffine(X, Y2, o.affineStage);
+    AffineOptions ao = o.affineStage;
+    if (ao.sigma2 == 0) ao.sigma2 = sigma2 * o.restartFactor;
+    r.affine = cpdAffine(X, Y2, ao);
     Y2 = r.affine->moved;
+    sigma2 = r.affine->stats.sigma2;
   }
-  r.nonRigid = cpdNonRigid(X, Y2, o.nonRigid);
+  NonRigidOptions no = o.nonRigid;
+  if (no.sigma2 == 0) no.sigma2 = sigma2 * o.restartFactor;
+  r.nonRigid = cpdNonRigid(X, Y2, no);
 
   r.surface.faces = templ.faces;
   r.surface.vertices = r.apply(templ.vertices);

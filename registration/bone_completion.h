@@ -21,9 +21,20 @@ struct BoneCompletionOptions {
   RigidOptions rigid;
   bool affine = true;
   AffineOptions affineStage;
-  NonRigidOptions nonRigid;
+  // Stiffer than CPD's default (lambda 3): 40 % of a partially imaged bone has no data and is
+  // shaped by the field's extrapolation alone, which a flexible field bends towards the few
+  // outliers near it (measured on the template mandible: missing-part surface error 1.5 mm
+  // with lambda 3, 1.1 with 30).
+  NonRigidOptions nonRigid = [] {
+    NonRigidOptions n;
+    n.lambda = 30;
+    return n;
+  }();
   int maxTemplatePoints = 2000;  // CPD centroids (farthest-point subsample of the vertices)
   int maxDataPoints = 4000;      // data points used (every k-th: keeps the outlier mix)
+  // The affine and non-rigid stages start at this multiple of the previous stage's final
+  // sigma2 (when their own sigma2 option is 0).
+  double restartFactor = 1.0;
 };
 
 struct BoneCompletionResult {

@@ -1,5 +1,7 @@
 #include "registration/cpd_estep.h"
 
+#include "registration/fast_exp.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -10,6 +12,10 @@ namespace orosim::registration {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// The grid search replaces the dense sweep when it visits fewer than this share of the pairs
+// (a visited pair costs about half a dense one; 0.3 and 0.6 were within noise on the 5k x 5k
+// bench).
+constexpr double kGridShare = 0.5;
 
 struct Scratch {
   std::vector<int> idx;
@@ -155,20 +161,44 @@ EStep cpdEStep(const PointSet& X, const PointSet& T, double sigma2, double w, do
     double candidates = 0;
     for (Eigen::Index n = 0; n < N; ++n)
       forNeighbourCells(g, X.row(n).eval().data(), D, [&](int a, int b) { candidates += b - a; });
-    useGrid = candidates < 0.3 * static_cast<double>(M) * static_cast<double>(N);
+    useGrid = candidates < kGridShare * static_cast<double>(M) * static_cast<double>(N);
   }
   e.grid = useGrid;
 
   if (!useGrid) {
-    Eigen::ArrayXd k(M);
-    for (Eigen::Index n = 0; n < N; ++n) {
-      if (D == 3)
-        k = (((T.col(0).array() - X(n, 0)).square() + (T.col(1).array() - X(n, 1)).square() +
-              (T.col(2).array() - X(n, 2)).square()) * k2).exp();
-      else
-        k = (((T.col(0).array() - X(n, 0)).square() + (T.col(1).array() - X(n, 1)).square()) * k2).exp();
-      accumulate(e, X, n, c, k.data(), false, nullptr, M, wantBest);
+    // Blocks of B data points: their kernel columns K (M x B) are written once and read once,
+    // by one product [P1 PX] += K diag(1/den) [1 X_b]. Exponents are bounded below at -700
+    // (exp = 1e-304) so that underflow never goes through slow subnormal arithmetic.
+    constexpr Eigen::Index B = 32;
+    Eigen::MatrixXd K(M, B), Xs(B, D + 1), acc = Eigen::MatrixXd::Zero(M, D + 1);
+    for (Eigen::Index n0 = 0; n0 < N; n0 += B) {
+      const Eigen::Index nb = std::min(B, N - n0);
+      for (Eigen::Index j = 0; j < nb; ++j) {
+        const Eigen::Index n = n0 + j;
+        auto k = K.col(j).array();
+        if (D == 3)
+          k = (((T.col(0).array() - X(n, 0)).square() + (T.col(1).array() - X(n, 1)).square() +
+                (T.col(2).array() - X(n, 2)).square()) * k2).max(-700.0);
+        else
+          k = (((T.col(0).array() - X(n, 0)).square() + (T.col(1).array() - X(n, 1)).square()) * k2).max(-700.0);
+        fastExpInPlace(K.col(j).data(), M);
+        const double sum = k.sum(), den = sum + c;
+        const double inv = den > 0 ? 1.0 / den : 0.0;
+        e.Pt1[n] = sum * inv;
+        if (den > 0) e.sumLogDen += std::log(den);
+        Xs(j, 0) = inv;
+        for (Eigen::Index d = 0; d < D; ++d) Xs(j, d + 1) = X(n, d) * inv;
+        if (wantBest) {
+          Eigen::Index m = 0;
+          const double kmax = k.maxCoeff(&m);
+          e.best[n] = den > 0 ? static_cast<int>(m) : -1;
+          e.bestP[n] = kmax * inv;
+        }
+      }
+      acc.noalias() += K.leftCols(nb) * Xs.topRows(nb);
     }
+    e.P1 = acc.col(0);
+    e.PX = acc.rightCols(D);
     e.pairs = static_cast<double>(M) * static_cast<double>(N);
   } else {
     Scratch s;
@@ -191,7 +221,7 @@ EStep cpdEStep(const PointSet& X, const PointSet& T, double sigma2, double w, do
           }
         }
       });
-      for (double& v : s.val) v = std::exp(v);
+      fastExpInPlace(s.val.data(), static_cast<long>(s.val.size()));
       e.pairs += static_cast<double>(s.val.size());
       accumulate(e, X, n, c, s.val.data(), true, s.idx.data(), static_cast<Eigen::Index>(s.val.size()), wantBest);
     }

@@ -1,5 +1,7 @@
 #include "registration/gaussian_kernel.h"
 
+#include "registration/fast_exp.h"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <algorithm>
@@ -15,7 +17,8 @@ namespace {
 void kernelRow(const PointSet& B, const double* a, double k2, Eigen::ArrayXd& k) {
   k = (B.col(0).array() - a[0]).square();
   for (Eigen::Index d = 1; d < B.cols(); ++d) k += (B.col(d).array() - a[d]).square();
-  k = (k * k2).exp();
+  k = (k * k2).max(-700.0);
+  fastExpInPlace(k.data(), k.size());
 }
 
 // Keeps the eigenpairs of a symmetric matrix above tol * largest, at most maxRank, descending.

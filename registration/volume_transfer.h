@@ -1,0 +1,31 @@
+// Volume transfer (the second seed's "application of the computed deformation field to the
+// inner nodes of the FE model via interpolation"): the boundary nodes of an FE mesh take the
+// positions of the registered boundary surface and the interior nodes follow by harmonic
+// interpolation of the boundary displacement,
+//   sum_{j ~ i} (u_i - u_j) = 0 for every interior node i,  u = given on the boundary,
+// where j ~ i when nodes i and j share an element (uniform weights). Affine boundary
+// displacements are reproduced exactly when every interior node is the average of its
+// neighbours in the rest mesh; otherwise the field is the smooth harmonic extension. Unit:
+// that of the mesh (m for the template).
+#pragma once
+#include <vector>
+
+#include "src/core/mesh.h"
+
+namespace orosim::registration {
+
+// The node id of each vertex of boundary = mesh.boundarySurface() (which copies node
+// coordinates exactly). InputError naming the vertex when one matches no node.
+std::vector<int> boundaryNodeIds(const core::VolumeMesh& mesh, const core::TriMesh& boundary);
+
+struct VolumeTransferResult {
+  core::VolumeMesh mesh;            // the template mesh with moved nodes (sets and fields kept)
+  std::vector<int> boundaryNodes;   // node id of each boundary-surface vertex
+  double meanBoundaryDisplacement = 0, meanInteriorDisplacement = 0;
+};
+
+// `deformedBoundary` holds the new positions of templ.boundarySurface()'s vertices, in order
+// (its faces are not used). InputError when the vertex counts differ.
+VolumeTransferResult transferVolume(const core::VolumeMesh& templ, const std::vector<core::Vec3>& deformedBoundary);
+
+}  // namespace orosim::registration

@@ -15,3 +15,5 @@ target_compile_definitions(orosim_bench_inverse PRIVATE OROSIM_SOURCE_DIR="${CMA
 add_executable(orosim_bench_registration bench_registration.cpp)
 target_link_libraries(orosim_bench_registration PRIVATE orosim_registration)
 target_compile_definitions(orosim_bench_registration PRIVATE OROSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(orosim_bench_icp bench_icp.cpp)
+target_link_libraries(orosim_bench_icp PRIVATE orosim_registration orosim_template)

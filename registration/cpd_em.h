@@ -16,6 +16,14 @@ void validateCpd(const PointSet& X, const PointSet& Y, const CpdOptions& o, cons
 double initialSigma2(const PointSet& X, const PointSet& Y);
 // Initial sigma2 in normalised units from the options or the data.
 double startSigma2(const PointSet& Xn, const PointSet& Yn, const CpdOptions& o, const Normalisation& nz);
+// The sets in normalised coordinates and the starting variance (normalised units): what
+// every variant begins with, after validateCpd.
+struct Problem {
+  Normalisation nz;
+  PointSet Xn, Yn;
+  double sigma2 = 0;
+};
+Problem prepare(const PointSet& X, const PointSet& Y, const CpdOptions& o, const std::string& what);
 // Final E-step for the reported probabilities; converts sigma2 to input units.
 void finishStats(CpdStats& st, const PointSet& Xn, const PointSet& T, double sigma2, const CpdOptions& o,
                  const Normalisation& nz);

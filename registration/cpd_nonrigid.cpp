@@ -21,14 +21,14 @@ PointSet DisplacementField::displacement(const PointSet& z) const {
 }
 
 NonRigidResult cpdNonRigid(const PointSet& X, const PointSet& Y, const NonRigidOptions& o) {
-  detail::validateCpd(X, Y, o, "cpdNonRigid");
   if (!(o.beta > 0) || !std::isfinite(o.beta)) throw InputError("cpdNonRigid: beta must be > 0, got " + std::to_string(o.beta));
   if (!(o.lambda > 0) || !std::isfinite(o.lambda))
     throw InputError("cpdNonRigid: lambda must be > 0, got " + std::to_string(o.lambda));
-  const Normalisation nz = Normalisation::of(Y);
-  const PointSet Xn = nz.apply(X), Yn = nz.apply(Y);
+  const detail::Problem pb = detail::prepare(X, Y, o, "cpdNonRigid");
+  const Normalisation& nz = pb.nz;
+  const PointSet &Xn = pb.Xn, &Yn = pb.Yn;
   const Eigen::Index M = Y.rows(), D = Y.cols();
-  double sigma2 = detail::startSigma2(Xn, Yn, o, nz);
+  double sigma2 = pb.sigma2;
   const bool dense = o.kernel == KernelMode::Dense || (o.kernel == KernelMode::Auto && M <= o.denseLimit);
 
   NonRigidResult r;

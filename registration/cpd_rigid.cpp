@@ -38,6 +38,16 @@ double startSigma2(const PointSet& Xn, const PointSet& Yn, const CpdOptions& o, 
   return s2;
 }
 
+Problem prepare(const PointSet& X, const PointSet& Y, const CpdOptions& o, const std::string& what) {
+  validateCpd(X, Y, o, what);
+  Problem p;
+  p.nz = Normalisation::of(Y);
+  p.Xn = p.nz.apply(X);
+  p.Yn = p.nz.apply(Y);
+  p.sigma2 = startSigma2(p.Xn, p.Yn, o, p.nz);
+  return p;
+}
+
 void finishStats(CpdStats& st, const PointSet& Xn, const PointSet& T, double sigma2, const CpdOptions& o,
                  const Normalisation& nz) {
   if (o.correspondences) {
@@ -78,19 +88,17 @@ PointSet RigidResult::apply(const PointSet& p) const { return ((s * p * R.transp
 PointSet AffineResult::apply(const PointSet& p) const { return ((p * B.transpose()).rowwise() + t.transpose()); }
 
 RigidResult cpdRigid(const PointSet& X, const PointSet& Y, const RigidOptions& o) {
-  detail::validateCpd(X, Y, o, "cpdRigid");
-  const Normalisation nz = Normalisation::of(Y);
-  const PointSet Xn = nz.apply(X), Yn = nz.apply(Y);
+  const detail::Problem pb = detail::prepare(X, Y, o, "cpdRigid");
   const Eigen::Index D = X.cols();
-  double sigma2 = detail::startSigma2(Xn, Yn, o, nz);
+  double sigma2 = pb.sigma2;
   Eigen::MatrixXd R = Eigen::MatrixXd::Identity(D, D);
   double s = 1;
   Eigen::RowVectorXd t = Eigen::RowVectorXd::Zero(D);
-  PointSet T = Yn;
+  PointSet T = pb.Yn;
   const double ND = static_cast<double>(D);
   RigidResult r;
-  r.stats = detail::runEm(Xn, T, sigma2, o, [&](const EStep& e, PointSet& Tm, double& s2) {
-    const Moments m = moments(e, Xn, Yn);
+  r.stats = detail::runEm(pb.Xn, T, sigma2, o, [&](const EStep& e, PointSet& Tm, double& s2) {
+    const Moments m = moments(e, pb.Xn, pb.Yn);
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(m.A, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Eigen::MatrixXd C = Eigen::MatrixXd::Identity(D, D);
     C(D - 1, D - 1) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
@@ -103,43 +111,41 @@ RigidResult cpdRigid(const PointSet& X, const PointSet& Y, const RigidOptions& o
       s2 = (m.xPx - 2 * trAR + trY) / (e.Np * ND);
     }
     t = m.mux - s * m.muy * R.transpose();
-    Tm = (s * Yn * R.transpose()).rowwise() + t;
+    Tm = (s * pb.Yn * R.transpose()).rowwise() + t;
     return 0.0;
   });
-  detail::finishStats(r.stats, Xn, T, sigma2, o, nz);
+  detail::finishStats(r.stats, pb.Xn, T, sigma2, o, pb.nz);
   // x = s R y + t in normalised coordinates -> input units.
   r.R = R;
   r.s = s;
-  r.t = (nz.scale * t + nz.shift - s * nz.shift * R.transpose()).transpose();
-  r.moved = nz.undo(T);
+  r.t = (pb.nz.scale * t + pb.nz.shift - s * pb.nz.shift * R.transpose()).transpose();
+  r.moved = pb.nz.undo(T);
   return r;
 }
 
 AffineResult cpdAffine(const PointSet& X, const PointSet& Y, const AffineOptions& o) {
-  detail::validateCpd(X, Y, o, "cpdAffine");
-  const Normalisation nz = Normalisation::of(Y);
-  const PointSet Xn = nz.apply(X), Yn = nz.apply(Y);
+  const detail::Problem pb = detail::prepare(X, Y, o, "cpdAffine");
   const Eigen::Index D = X.cols();
-  double sigma2 = detail::startSigma2(Xn, Yn, o, nz);
+  double sigma2 = pb.sigma2;
   Eigen::MatrixXd B = Eigen::MatrixXd::Identity(D, D);
   Eigen::RowVectorXd t = Eigen::RowVectorXd::Zero(D);
-  PointSet T = Yn;
+  PointSet T = pb.Yn;
   AffineResult r;
-  r.stats = detail::runEm(Xn, T, sigma2, o, [&](const EStep& e, PointSet& Tm, double& s2) {
-    const Moments m = moments(e, Xn, Yn);
+  r.stats = detail::runEm(pb.Xn, T, sigma2, o, [&](const EStep& e, PointSet& Tm, double& s2) {
+    const Moments m = moments(e, pb.Xn, pb.Yn);
     Eigen::FullPivLU<Eigen::MatrixXd> lu(m.YPY);
     if (!lu.isInvertible())
       throw NumericalError("cpdAffine: the matched part of Y is degenerate (its weighted covariance is singular)");
     B = m.A * lu.inverse();
     t = m.mux - m.muy * B.transpose();
     s2 = (m.xPx - (m.A * B.transpose()).trace()) / (e.Np * static_cast<double>(D));
-    Tm = (Yn * B.transpose()).rowwise() + t;
+    Tm = (pb.Yn * B.transpose()).rowwise() + t;
     return 0.0;
   });
-  detail::finishStats(r.stats, Xn, T, sigma2, o, nz);
+  detail::finishStats(r.stats, pb.Xn, T, sigma2, o, pb.nz);
   r.B = B;
-  r.t = (nz.scale * t + nz.shift - nz.shift * B.transpose()).transpose();
-  r.moved = nz.undo(T);
+  r.t = (pb.nz.scale * t + pb.nz.shift - pb.nz.shift * B.transpose()).transpose();
+  r.moved = pb.nz.undo(T);
   return r;
 }
 

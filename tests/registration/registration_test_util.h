@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "registration/point_set.h"
+#include "src/core/error.h"
 #include "src/core/io_surface.h"
 #include "src/core/mesh.h"
 
@@ -92,6 +93,17 @@ inline PointSet addOutliers(const PointSet& p, const PointSet& box, double fract
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index d = 0; d < p.cols(); ++d) out(p.rows() + i, d) = lo[d] - pad[d] + u(rng) * (hi[d] - lo[d] + 2 * pad[d]);
   return out;
+}
+
+// The message of the InputError f throws ("" if it throws none).
+template <class F>
+std::string inputErrorMessage(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return {};
 }
 
 inline double meanRowDistance(const PointSet& a, const PointSet& b) { return (a - b).rowwise().norm().mean(); }

@@ -176,18 +176,10 @@ TEST(BoneCompletion, HyoidWith40PercentCutAway) {
 
 TEST(BoneCompletion, InputErrors) {
   const core::TriMesh templ = templateBone("hyoid");
-  const auto message = [](auto f) {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
-  EXPECT_NE(message([&] { completePartialBone(templ, {}, {Vec3(0, 0, 0), Vec3(1, 0, 0)}); })
+  EXPECT_NE(inputErrorMessage([&] { completePartialBone(templ, {}, {Vec3(0, 0, 0), Vec3(1, 0, 0)}); })
                 .find("partial segmentation: expected at least 4 points, got 2"),
             std::string::npos);
-  EXPECT_NE(message([&] {
+  EXPECT_NE(inputErrorMessage([&] {
               completePartialBone(templ, {{"tip", Vec3(0, std::nan(""), 0)}}, templ.vertices);
             }).find("landmark 'tip'"),
             std::string::npos);

@@ -126,23 +126,15 @@ TEST(CpdRigid, TwoDimensionalAndInputErrors) {
   EXPECT_LT(ang, 0.1);
   EXPECT_LT((r.t - Eigen::Vector2d(5, -7)).norm(), 0.01);
 
-  const auto message = [](auto f) {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
   PointSet bad = Y;
   bad(17, 1) = std::nan("");
-  EXPECT_NE(message([&] { cpdRigid(bad, Y); }).find("data set X: point 17 has a non-finite coordinate"), std::string::npos);
-  EXPECT_NE(message([&] { cpdRigid(PointSet(10, 3).setZero(), Y); }).find("3 coordinates per point, moving set Y 2"),
+  EXPECT_NE(inputErrorMessage([&] { cpdRigid(bad, Y); }).find("data set X: point 17 has a non-finite coordinate"), std::string::npos);
+  EXPECT_NE(inputErrorMessage([&] { cpdRigid(PointSet(10, 3).setZero(), Y); }).find("3 coordinates per point, moving set Y 2"),
             std::string::npos);
   RigidOptions w1;
   w1.w = 1.0;
-  EXPECT_NE(message([&] { cpdRigid(X, Y, w1); }).find("outlier weight w must be in [0, 1)"), std::string::npos);
+  EXPECT_NE(inputErrorMessage([&] { cpdRigid(X, Y, w1); }).find("outlier weight w must be in [0, 1)"), std::string::npos);
   NonRigidOptions nb;
   nb.beta = -1;
-  EXPECT_NE(message([&] { cpdNonRigid(X, Y, nb); }).find("beta must be > 0"), std::string::npos);
+  EXPECT_NE(inputErrorMessage([&] { cpdNonRigid(X, Y, nb); }).find("beta must be > 0"), std::string::npos);
 }

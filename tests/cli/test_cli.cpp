@@ -174,3 +174,14 @@ TEST(Cli, InverseTracksTargetsFromASimulation) {
   EXPECT_NE(bad.out.find("target 'p'"), std::string::npos) << bad.out;
   std::filesystem::remove_all(dir);
 }
+
+TEST(Cli, PhantomRejectsBadOptionsBeforeAnyWork) {
+  const auto dir = orosim::clitest::scratchDir("phantom_bad", false);
+  auto r = run("phantom --preset c --out " + dir.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("unknown preset 'c'"), std::string::npos) << r.out;
+  r = run("phantom --gravity sideways --out " + dir.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("gravity 'sideways'"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir));
+}

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "registration/surface_distance.h"
@@ -64,7 +65,8 @@ SimilarityIcpResult similarityIcp(const core::TriMesh& moving, const TargetSurfa
                                   const SimilarityIcpOptions& o) {
   SimilarityIcpResult r;
   double last = std::numeric_limits<double>::infinity();
-  for (r.iterations = 0; r.iterations < o.maxIterations; ++r.iterations) {
+  const double exact = 1e-12 * core::boundingBox(target.mesh().vertices).diagonal().norm();
+  for (int it = 0; it < o.maxIterations; ++it) {
     const core::TriMesh cur = transformed(moving, T);
     CorrespondenceStats st;
     const std::vector<SurfaceConstraint> pairs = findCorrespondences(cur, target, o.correspondence, &st);
@@ -77,8 +79,9 @@ SimilarityIcpResult similarityIcp(const core::TriMesh& moving, const TargetSurfa
       q.push_back(c.target);
     }
     T = fitSimilarity(p, q, {}, o.allowScale);
+    r.iterations = it + 1;
     const double mean = 0.5 * (st.meanForward + st.meanBackward);
-    if (std::abs(last - mean) <= o.tolerance * mean) break;
+    if (std::abs(last - mean) <= o.tolerance * mean || mean <= exact) break;
     last = mean;
   }
   r.transform = T;

@@ -52,14 +52,14 @@ struct SimilarityIcpOptions {
   bool principalAxes = true;  // false: start from the identity
   bool allowScale = true;     // false: rigid
   int maxIterations = 60;
-  double tolerance = 1e-7;    // stop when the mean distance changes by less (relative)
+  double tolerance = 1e-7;    // stop when the mean distance changes by less (relative) or is 1e-12 of the diagonal
   CorrespondenceOptions correspondence{true, 3.0, 90};
 };
 
 struct SimilarityIcpResult {
   Similarity transform;       // moving -> target
   double meanDistance = 0;    // mean symmetric vertex distance after alignment
-  int iterations = 0;
+  int iterations = 0;         // similarity fits of the chosen start
 };
 
 SimilarityIcpResult alignSimilarity(const core::TriMesh& moving, const core::TriMesh& target,

@@ -3,6 +3,7 @@
 // also from a noisy target; the similarity pre-alignment undoes a known similarity.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <random>
 
@@ -64,6 +65,59 @@ TEST(IcpAsap, NoisyTargetWithinOneMillimetre) {
   EXPECT_LT(toClean, noiseLevel);  // the regulariser does not follow the noise
 }
 
+// A closed outward UV sphere (rings x segments quads split in two, plus two pole fans).
+core::TriMesh uvSphere(const Vec3& c, double r, int rings, int segments) {
+  core::TriMesh m;
+  m.vertices.push_back(c + Vec3(0, 0, r));
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
+      m.vertices.push_back(c + r * Vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
+    }
+  m.vertices.push_back(c + Vec3(0, 0, -r));
+  const int south = static_cast<int>(m.vertices.size()) - 1;
+  const auto id = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) {
+    m.faces.push_back({0, id(1, j), id(1, j + 1)});
+    m.faces.push_back({south, id(rings - 1, j + 1), id(rings - 1, j)});
+    for (int i = 1; i + 1 < rings; ++i) {
+      m.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  }
+  return m;
+}
+
+// An outlier blob (a 4 mm sphere of 100 vertices, 17 % of the target's, 20 mm beyond the
+// anterior tip) is part of the target: distance rejection keeps its backward pairs out, and
+// without rejection they drag the tip towards it.
+TEST(IcpAsap, DistanceRejectionIgnoresOutlierBlob) {
+  const core::TriMesh tmpl = tongueSurfaceMm();
+  const GaussianWarp warp(tmpl.vertices, 8, 20.0, 3.0, 11);
+  const core::TriMesh clean = warp(tmpl);
+  core::TriMesh target = clean;
+  Vec3 tip = clean.vertices[0];
+  for (const Vec3& v : clean.vertices)
+    if (v.x() > tip.x()) tip = v;
+  const core::TriMesh blob = uvSphere(tip + Vec3(24, 0, 0), 4, 8, 14);
+  const int offset = static_cast<int>(target.vertices.size());
+  target.vertices.insert(target.vertices.end(), blob.vertices.begin(), blob.vertices.end());
+  for (const auto& f : blob.faces) target.faces.push_back({f[0] + offset, f[1] + offset, f[2] + offset});
+  const IcpAsapResult kept = registerIcpAsap(tmpl, target);
+  IcpAsapOptions all;
+  all.correspondence.rejectFactor = 0;
+  const IcpAsapResult dragged = registerIcpAsap(tmpl, target, all);
+  const double dKept = surfaceDistance(kept.surface, clean).symmetricMean;
+  const double dAll = surfaceDistance(dragged.surface, clean).symmetricMean;
+  const CorrespondenceStats& last = kept.history.back().pairs;
+  std::printf("outlier blob of %zu vertices: with rejection %.4f mm from the true surface (last iteration rejected %d pairs by "
+              "distance), without %.4f mm\n",
+              blob.vertices.size(), dKept, last.rejectedDistance, dAll);
+  EXPECT_LT(dKept, 0.3);
+  EXPECT_GE(last.rejectedDistance, static_cast<int>(blob.vertices.size()));
+  EXPECT_GT(dAll, 2 * dKept);
+}
+
 TEST(SimilarityIcp, UndoesKnownSimilarity) {
   const core::TriMesh tmpl = tongueSurfaceMm();
   Similarity T;
@@ -79,6 +133,21 @@ TEST(SimilarityIcp, UndoesKnownSimilarity) {
   EXPECT_LT(angle, 1e-3);
   EXPECT_NEAR(r.transform.s, 1.15, 1e-6);
   EXPECT_LT((r.transform.t - T.t).norm(), 1e-3);
+  // The principal frame of a similar copy is exact; from the identity, ICP does the work.
+  Similarity small = T;
+  small.R = Eigen::AngleAxisd(0.25, Vec3(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  small.t = Vec3(3, -2, 4);
+  SimilarityIcpOptions fromIdentity;
+  fromIdentity.principalAxes = false;
+  const SimilarityIcpResult q = alignSimilarity(tmpl, transformed(tmpl, small), fromIdentity);
+  const double angle2 = Eigen::AngleAxisd(q.transform.R * small.R.transpose()).angle() * 180 / M_PI;
+  std::printf("similarity ICP from the identity (14.3 deg, 1.15x, 5.4 mm): %d iterations, rotation error %.2e deg, scale %.8f, "
+              "translation error %.2e mm\n",
+              q.iterations, angle2, q.transform.s, (q.transform.t - small.t).norm());
+  EXPECT_GT(q.iterations, 3);
+  EXPECT_LT(angle2, 0.02);  // point-to-point ICP converges linearly: 60 fits reach ~6e-3 deg
+  EXPECT_LT((q.transform.t - small.t).norm(), 0.02);
+  EXPECT_NEAR(q.transform.s, 1.15, 1e-4);
 }
 
 TEST(IcpAsap, RejectsBadOptions) {

@@ -17,49 +17,28 @@ constexpr double kPi = 3.14159265358979323846;
 // bench).
 constexpr double kGridShare = 0.5;
 
-struct Scratch {
-  std::vector<int> idx;
-  std::vector<double> val;
-};
-
-// Adds data point n with kernel values k (over the centroids listed in idx when `sparse`, or
-// over all of them) to the accumulators.
-void accumulate(EStep& e, const PointSet& X, Eigen::Index n, double c, const double* k, bool sparse,
-                const int* idx, Eigen::Index count, bool wantBest) {
+// Adds data point n with kernel values k[j] of the centroids idx[j] to the accumulators.
+void accumulate(EStep& e, const PointSet& X, Eigen::Index n, double c, const double* k, const int* idx,
+                Eigen::Index count, bool wantBest) {
   double s = 0;
   for (Eigen::Index j = 0; j < count; ++j) s += k[j];
   const double den = s + c;
-  if (!(den > 0)) {
-    e.Pt1[n] = 0;
-    if (wantBest) e.best[n] = -1, e.bestP[n] = 0;
-    return;
-  }
+  if (!(den > 0)) return;  // no correspondence: Pt1 = 0, best = -1
   const double inv = 1.0 / den;
   e.Pt1[n] = s * inv;
   e.sumLogDen += std::log(den);
   const Eigen::Index D = X.cols();
   std::array<double, 3> xs{};
   for (Eigen::Index d = 0; d < D; ++d) xs[d] = X(n, d) * inv;
-  double* p1 = e.P1.data();
-  if (sparse) {
-    for (Eigen::Index j = 0; j < count; ++j) {
-      const int m = idx[j];
-      p1[m] += k[j] * inv;
-      for (Eigen::Index d = 0; d < D; ++d) e.PX(m, d) += k[j] * xs[d];
-    }
-  } else {
-    Eigen::Map<const Eigen::ArrayXd> kk(k, count);
-    e.P1.array() += kk * inv;
-    for (Eigen::Index d = 0; d < D; ++d) e.PX.col(d).array() += kk * xs[d];
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const int m = idx[j];
+    e.P1[m] += k[j] * inv;
+    for (Eigen::Index d = 0; d < D; ++d) e.PX(m, d) += k[j] * xs[d];
   }
-  if (wantBest) {
+  if (wantBest && count > 0) {
     Eigen::Index j = 0;
-    if (count == 0) {
-      e.best[n] = -1, e.bestP[n] = 0;
-      return;
-    }
     const double kmax = Eigen::Map<const Eigen::ArrayXd>(k, count).maxCoeff(&j);
-    e.best[n] = sparse ? idx[j] : static_cast<int>(j);
+    e.best[n] = idx[j];
     e.bestP[n] = kmax * inv;
   }
 }
@@ -159,8 +138,11 @@ EStep cpdEStep(const PointSet& X, const PointSet& T, double sigma2, double w, do
     r2 = 2 * sigma2 * std::log(1 / cut);
     g = buildGrid(T, std::sqrt(r2));
     double candidates = 0;
-    for (Eigen::Index n = 0; n < N; ++n)
-      forNeighbourCells(g, X.row(n).eval().data(), D, [&](int a, int b) { candidates += b - a; });
+    for (Eigen::Index n = 0; n < N; ++n) {
+      std::array<double, 3> x{};
+      for (Eigen::Index d = 0; d < D; ++d) x[d] = X(n, d);
+      forNeighbourCells(g, x.data(), D, [&](int a, int b) { candidates += b - a; });
+    }
     useGrid = candidates < kGridShare * static_cast<double>(M) * static_cast<double>(N);
   }
   e.grid = useGrid;
@@ -201,29 +183,32 @@ EStep cpdEStep(const PointSet& X, const PointSet& T, double sigma2, double w, do
     e.PX = acc.rightCols(D);
     e.pairs = static_cast<double>(M) * static_cast<double>(N);
   } else {
-    Scratch s;
-    // Centroid coordinates in grid order, so a cell's centroids are contiguous in memory.
-    Eigen::MatrixXd Tg(D, M);
-    for (Eigen::Index i = 0; i < M; ++i) Tg.col(i) = T.row(g.order[static_cast<std::size_t>(i)]).transpose();
+    // Centroid coordinates in grid order, one array per axis, so that a run of cells is one
+    // contiguous, vectorisable distance loop.
+    std::array<std::vector<double>, 3> tg;
+    for (Eigen::Index d = 0; d < D; ++d) {
+      tg[d].resize(static_cast<std::size_t>(M));
+      for (Eigen::Index i = 0; i < M; ++i) tg[d][i] = T(g.order[static_cast<std::size_t>(i)], d);
+    }
+    std::vector<double> d2(static_cast<std::size_t>(M)), val(static_cast<std::size_t>(M));
+    std::vector<int> idx(static_cast<std::size_t>(M));
     for (Eigen::Index n = 0; n < N; ++n) {
-      s.idx.clear();
-      s.val.clear();
-      const Eigen::RowVectorXd xr = X.row(n);
-      const double* x = xr.data();
-      forNeighbourCells(g, x, D, [&](int a, int b) {
-        for (int i = a; i < b; ++i) {
-          const double* t = Tg.col(i).data();
-          double d2 = 0;
-          for (Eigen::Index d = 0; d < D; ++d) d2 += (t[d] - x[d]) * (t[d] - x[d]);
-          if (d2 < r2) {
-            s.idx.push_back(g.order[static_cast<std::size_t>(i)]);
-            s.val.push_back(d2 * k2);
+      std::array<double, 3> x{};
+      for (Eigen::Index d = 0; d < D; ++d) x[d] = X(n, d);
+      long count = 0;
+      forNeighbourCells(g, x.data(), D, [&](int a, int b) {
+        for (int i = a; i < b; ++i) d2[i - a] = (tg[0][i] - x[0]) * (tg[0][i] - x[0]) + (tg[1][i] - x[1]) * (tg[1][i] - x[1]);
+        if (D == 3)
+          for (int i = a; i < b; ++i) d2[i - a] += (tg[2][i] - x[2]) * (tg[2][i] - x[2]);
+        for (int i = a; i < b; ++i)
+          if (d2[i - a] < r2) {
+            idx[count] = g.order[static_cast<std::size_t>(i)];
+            val[count++] = d2[i - a] * k2;
           }
-        }
       });
-      fastExpInPlace(s.val.data(), static_cast<long>(s.val.size()));
-      e.pairs += static_cast<double>(s.val.size());
-      accumulate(e, X, n, c, s.val.data(), true, s.idx.data(), static_cast<Eigen::Index>(s.val.size()), wantBest);
+      fastExpInPlace(val.data(), count);
+      e.pairs += static_cast<double>(count);
+      accumulate(e, X, n, c, val.data(), idx.data(), count, wantBest);
     }
   }
   e.Np = e.P1.sum();

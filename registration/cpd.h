@@ -22,7 +22,7 @@ struct CpdOptions {
   double tolerance = 1e-5;    // stop when |L - L_prev| <= tolerance |L| (L: negative log-likelihood)
   double sigma2 = 0;          // initial variance (input unit^2); 0: sum |x_n - y_m|^2 / (D M N)
   double minSigma2 = 1e-10;   // normalised units: stop once sigma2 falls below (an exact fit)
-  double truncation = 1e-12;  // E-step: Gaussian terms below this are dropped (0: dense)
+  double truncation = 1e-12;  // E-step: terms below truncation * min(1, c) are dropped (0: none)
   bool correspondences = true;  // fill CpdStats' best / bestP with a final E-step
 };
 

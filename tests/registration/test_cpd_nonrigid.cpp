@@ -121,3 +121,23 @@ TEST(CpdNonRigid, DenseAndLowRankKernelsAgree) {
   EXPECT_LT(dn, 0.02);
   EXPECT_LT(dr, 0.02);
 }
+
+TEST(CpdNonRigid, ResultsDoNotDependOnTheUnit) {
+  // The same contour and data in mm and in m: CPD normalises internally, so the moved points
+  // scale by 1000 and sigma2 by 1e6 up to round-off.
+  const PointSet Y = contour(200);
+  const PointSet X = addOutliers(dropRandom(randomWarp(Y, 6, 4.0, 51)(Y), 0.3, 52), Y, 0.1, 53);
+  const NonRigidResult mm = cpdNonRigid(X, Y), m = cpdNonRigid(X * 1e-3, Y * 1e-3);
+  const double dMoved = (m.moved * 1e3 - mm.moved).cwiseAbs().maxCoeff();
+  const double dField = (m.field.displacement(X * 1e-3) * 1e3 - mm.field.displacement(X)).cwiseAbs().maxCoeff();
+  std::printf("mm vs m: %d / %d iterations, max |moved_m * 1000 - moved_mm| = %.2e mm, field %.2e mm, sigma2 ratio %.12f\n",
+              mm.stats.iterations, m.stats.iterations, dMoved, dField, m.stats.sigma2 * 1e6 / mm.stats.sigma2);
+  EXPECT_EQ(mm.stats.iterations, m.stats.iterations);
+  EXPECT_LT(dMoved, 1e-8);
+  EXPECT_LT(dField, 1e-8);
+  EXPECT_NEAR(m.stats.sigma2 * 1e6 / mm.stats.sigma2, 1.0, 1e-9);
+  RigidOptions ro;
+  const RigidResult rmm = cpdRigid(X, Y, ro), rm = cpdRigid(X * 1e-3, Y * 1e-3, ro);
+  EXPECT_LT((rm.R - rmm.R).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_LT((rm.t * 1e3 - rmm.t).cwiseAbs().maxCoeff(), 1e-8);
+}

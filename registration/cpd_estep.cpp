@@ -51,10 +51,8 @@ struct Grid {
   std::vector<int> start;  // cell -> first entry in order (size cells + 1)
   std::vector<int> order;  // centroid ids sorted by cell
 
-  long cellOf(const double* p, Eigen::Index D, std::array<long, 3>& c) const {
-    for (Eigen::Index d = 0; d < 3; ++d)
-      c[d] = d < D ? static_cast<long>(std::floor((p[d] - lo[d]) / h)) : 0;
-    return 0;
+  void cellOf(const double* p, Eigen::Index D, std::array<long, 3>& c) const {
+    for (Eigen::Index d = 0; d < 3; ++d) c[d] = d < D ? static_cast<long>(std::floor((p[d] - lo[d]) / h)) : 0;
   }
   long flat(long i, long j, long k) const { return (k * dims[1] + j) * dims[0] + i; }
 };

@@ -5,6 +5,7 @@
 #include <array>
 #include <vector>
 
+#include "src/core/closest_point.h"
 #include "src/core/mesh.h"
 
 namespace orosim::registration {
@@ -25,7 +26,7 @@ class SurfaceDistance {
 };
 
 // Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
-core::Vec3 closestPointOnTriangle(const core::Vec3& p, const core::Vec3& a, const core::Vec3& b, const core::Vec3& c);
+using core::closestPointOnTriangle;
 
 struct SurfaceDistanceStats {
   double meanAtoB = 0, meanBtoA = 0;  // mean distance of one surface's vertices to the other

@@ -10,6 +10,7 @@
 #include "registration/cpd.h"
 #include "registration/cpd_em.h"
 #include "src/core/error.h"
+#include "src/core/log.h"
 
 namespace orosim::registration {
 
@@ -41,6 +42,10 @@ NonRigidResult cpdNonRigid(const PointSet& X, const PointSet& Y, const NonRigidO
     lr = lowRankGaussianKernel(Yn, o.beta, o.lowRank);
     r.rank = static_cast<int>(lr.lambda.size());
     r.lowRankTraceResidual = lr.traceResidual;
+    if (r.rank >= o.lowRank.maxRank && lr.traceResidual > 1e-3 * static_cast<double>(M))
+      core::logWarn() << "cpdNonRigid: the low-rank kernel stopped at maxRank " << o.lowRank.maxRank
+                      << " with trace residual " << lr.traceResidual << " (of " << M
+                      << "): beta " << o.beta << " needs more eigenpairs for an accurate kernel";
   }
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(M, D);
   PointSet T = Yn;

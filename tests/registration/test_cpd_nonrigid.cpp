@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "registration/cpd.h"
 #include "registration_test_util.h"
+#include "src/core/log.h"
 
 using namespace orosim::registration;
 using namespace orosim::registration::testing;
@@ -140,4 +142,21 @@ TEST(CpdNonRigid, ResultsDoNotDependOnTheUnit) {
   const RigidResult rmm = cpdRigid(X, Y, ro), rm = cpdRigid(X * 1e-3, Y * 1e-3, ro);
   EXPECT_LT((rm.R - rmm.R).cwiseAbs().maxCoeff(), 1e-10);
   EXPECT_LT((rm.t * 1e3 - rmm.t).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+TEST(CpdNonRigid, WarnsWhenTheLowRankKernelIsTooShort) {
+  const PointSet Y = bumpySurface(800);
+  NonRigidOptions o;
+  o.beta = 0.3;
+  o.kernel = KernelMode::LowRank;
+  o.lowRank.maxRank = 20;
+  o.maxIterations = 3;
+  std::ostringstream log;
+  std::ostream* old = orosim::core::setLogStream(&log);
+  const NonRigidResult r = cpdNonRigid(Y, Y, o);
+  orosim::core::setLogStream(old);
+  std::printf("beta 0.3, 20 eigenpairs of 800: trace residual %.1f; log: %s", r.lowRankTraceResidual, log.str().c_str());
+  EXPECT_EQ(r.rank, 20);
+  EXPECT_GT(r.lowRankTraceResidual, 0.8);  // 1e-3 M, the warning threshold
+  EXPECT_NE(log.str().find("stopped at maxRank 20"), std::string::npos);
 }

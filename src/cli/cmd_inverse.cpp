@@ -84,7 +84,7 @@ TargetFile readTargets(const std::string& path, const core::LoadedModel& L, cons
 
 Command addInverseCommand(CLI::App& app) {
   struct Opts {
-    std::string model, targets, out, qp = "ipopt";
+    std::string model, targets, out, qp = "ipopt", gravity = "upright";
     double step = 0.01, duration = 0, wa = -1, wd = -1;
     int every = 1;
   };
@@ -100,9 +100,13 @@ Command addInverseCommand(CLI::App& app) {
   sub->add_option("--activation-weight", o->wa, "wa (default 1e-4)");
   sub->add_option("--damping-weight", o->wd, "wd, s^2 (default 1e-7)");
   sub->add_option("--every", o->every, "Write the tongue VTU series every N steps")->check(CLI::PositiveNumber);
+  sub->add_option("--gravity", o->gravity, "upright (the model file's), supine (MRI: -x) or off")
+      ->check(CLI::IsMember({"upright", "supine", "off"}));
   return {sub, [o]() {
             const core::LoadedModel L = core::loadModel(o->model);
-            model::CoupledModel m(L);
+            model::CoupledOptions opt;
+            opt.gravity = model::gravityForPosture(o->gravity, L.spec.gravity);
+            model::CoupledModel m(L, opt);
             m.initialize();
             TargetFile tf = readTargets(o->targets, L, m.tongueName());
             const double span = tf.trajectories.times.back() - tf.trajectories.times.front();

@@ -11,7 +11,7 @@ namespace orosim::cli {
 
 Command addPhantomCommand(CLI::App& app) {
   struct Opts {
-    std::string out, preset = "mini", params, gravity = "model";
+    std::string out, preset = "mini", params, gravity = "off";
     int seed = -1, truthRefine = -1;
     bool contact = false, noCine = false;
     double asymmetry = 0, stiffness = 1, motionNoise = -1, surfaceNoise = -1;
@@ -26,7 +26,7 @@ Command addPhantomCommand(CLI::App& app) {
   sub->add_option("--seed", o->seed, "Noise seed (default: the preset's)");
   sub->add_option("--truth-refine", o->truthRefine, "1-to-8 refinements of the truth mesh (default 1)");
   sub->add_flag("--contact", o->contact, "Effect: tongue-palate contact in the truth");
-  sub->add_option("--gravity", o->gravity, "Effect: model, none, upright or supine gravity in the truth")->capture_default_str();
+  sub->add_option("--gravity", o->gravity, "Effect: gravity in the truth: off, upright (the template's) or supine")->capture_default_str();
   sub->add_option("--asymmetry", o->asymmetry, "Effect: left exciters x (1 + s), right x (1 - s)");
   sub->add_option("--stiffness-scale", o->stiffness, "Effect: passive tissue moduli x this");
   sub->add_option("--motion-noise", o->motionNoise, "Gaussian noise on the displacement fields, mm (default 0.3)");

@@ -141,9 +141,7 @@ Command addSimulateCommand(CLI::App& app) {
               throw InputError("simulate: give --excitations or --activate, not both");
             const core::LoadedModel L = core::loadModel(o->model);
             model::CoupledOptions opt;
-            const double g = L.spec.gravity.norm();
-            if (o->gravity == "off") opt.gravity = core::Vec3::Zero();
-            if (o->gravity == "supine") opt.gravity = core::Vec3(-g, 0, 0);
+            opt.gravity = model::gravityForPosture(o->gravity, L.spec.gravity);
             opt.contact = o->contact;
             if (o->trapezoidal) opt.solver.integrator = fem::Integrator::Trapezoidal;
             model::CoupledModel m(L, opt);

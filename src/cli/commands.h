@@ -17,5 +17,6 @@ Command addSimulateCommand(CLI::App& app);
 Command addAcousticsCommand(CLI::App& app);
 Command addInverseCommand(CLI::App& app);
 Command addPhantomCommand(CLI::App& app);
+Command addMotionCommand(CLI::App& app);
 
 }  // namespace orosim::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
       orosim::cli::addAcousticsCommand(app),
       orosim::cli::addInverseCommand(app),
       orosim::cli::addPhantomCommand(app),
+      orosim::cli::addMotionCommand(app),
   };
   try {
     app.parse(argc, argv);

@@ -17,6 +17,13 @@ core::ModelSpec withGravity(core::ModelSpec s, const std::optional<core::Vec3>& 
 }
 }  // namespace
 
+std::optional<core::Vec3> gravityForPosture(const std::string& posture, const core::Vec3& modelGravity) {
+  if (posture == "upright") return std::nullopt;
+  if (posture == "off") return core::Vec3::Zero();
+  if (posture == "supine") return core::Vec3(-modelGravity.norm(), 0, 0);
+  throw InputError("gravity '" + posture + "' (expected upright, supine or off)");
+}
+
 CoupledModel::CoupledModel(const core::LoadedModel& L, const CoupledOptions& o)
     : spec_(withGravity(L.spec, o.gravity)), options_(o) {
   if (spec_.components.empty()) throw InputError(L.path + ": the model has no FE component");

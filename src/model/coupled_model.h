@@ -27,6 +27,10 @@ namespace orosim::model {
 
 class PalateContact;
 
+// Gravity by posture, with the model file's magnitude: "upright" (the model file's vector),
+// "supine" (MRI: -x, the head lying on its back) or "off". InputError for other names.
+std::optional<core::Vec3> gravityForPosture(const std::string& posture, const core::Vec3& modelGravity);
+
 struct CoupledOptions {
   fem::SolverSettings solver;
   std::optional<core::Vec3> gravity;  // overrides the model file's (e.g. supine: (-g, 0, 0))

@@ -68,8 +68,7 @@ namespace {
 void validateOptions(const PhantomOptions& o) {
   validateUtterance(o.utterance);
   const Effects& e = o.effects;
-  if (e.gravity != "model" && e.gravity != "none" && e.gravity != "upright" && e.gravity != "supine")
-    throw InputError("phantom: gravity '" + e.gravity + "' (expected model, none, upright or supine)");
+  model::gravityForPosture(e.gravity, Vec3(0, 0, -9.81));  // throws for an unknown posture
   if (!(std::abs(e.asymmetry) < 1)) throw InputError("phantom: asymmetry must lie in (-1, 1)");
   if (!(e.stiffnessScale > 0)) throw InputError("phantom: stiffness scale must be positive");
   if (o.truthRefine < 0 || o.truthRefine > 2) throw InputError("phantom: truth refinement must be 0, 1 or 2");
@@ -124,9 +123,7 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
 
   model::CoupledOptions co;
   co.contact = o.effects.contact;
-  if (o.effects.gravity == "none") co.gravity = Vec3::Zero();
-  if (o.effects.gravity == "upright") co.gravity = Vec3(0, 0, -9.81);
-  if (o.effects.gravity == "supine") co.gravity = Vec3(-9.81, 0, 0);  // x anterior: lying on the back
+  co.gravity = model::gravityForPosture(o.effects.gravity, L.spec.gravity);
   model::CoupledModel m(L, co);
   m.initialize();
   const Vec3 g = co.gravity ? *co.gravity : L.spec.gravity;

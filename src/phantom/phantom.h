@@ -18,7 +18,7 @@ namespace orosim::phantom {
 
 struct Effects {
   bool contact = false;           // tongue-palate contact in the truth
-  std::string gravity = "model";  // model (the template's, upright), none, upright, supine
+  std::string gravity = "off";  // off (as the base pipeline), upright (the template's) or supine
   double asymmetry = 0;           // left exciters x (1 + s), right x (1 - s)
   double stiffnessScale = 1;      // passive tissue moduli x this
 };

@@ -82,7 +82,7 @@ void checkDatasetReadsValidatesAndStartsAtRest() {
   EXPECT_LT(umax, 40.0);
   // Partial bones: 60 % of the template's points plus 10 % outliers.
   const nlohmann::json truth = nlohmann::json::parse(core::readFileBytes(miniDir() + "/truth/phantom.json"));
-  EXPECT_EQ(truth["effects"]["gravity"], "model");
+  EXPECT_EQ(truth["effects"]["gravity"], "off");
   const core::TriMesh full = core::readSurface(miniDir() + "/truth/model/mandible.obj");
   const core::TriMesh part = core::readSurface(d.surfaces.at("mandible"));
   EXPECT_NEAR(double(part.vertices.size()) / full.vertices.size(), 0.6 * 1.1, 0.01);

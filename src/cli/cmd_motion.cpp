@@ -1,0 +1,71 @@
+// orosim motion: control-point trajectories from a speaker dataset's tagged-MRI fields, as
+// the inverse controller's targets CSV.
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "src/cli/commands.h"
+#include "src/core/atomic_file.h"
+#include "src/core/csv.h"
+#include "src/core/dataset.h"
+#include "src/core/error.h"
+#include "src/core/log.h"
+#include "src/core/model_loader.h"
+#include "src/motion/dataset_motion.h"
+
+namespace orosim::cli {
+
+Command addMotionCommand(CLI::App& app) {
+  struct Opts {
+    std::string speaker, model, out, interpolation = "linear";
+    int points = 40;
+    bool left = false, keyFrames = false;
+    double radius = motion::kDefaultAveragingRadiusMm;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("motion", "Tongue control-point trajectories from a speaker dataset's tagged-MRI "
+                                               "displacement fields, as targets for `orosim inverse`");
+  sub->add_option("--speaker", o->speaker, "Speaker dataset directory (docs/dataset.md)")->required();
+  sub->add_option("--model", o->model, "The speaker's model (its tongue at TF1 holds the control points)")->required();
+  sub->add_option("--out", o->out, "Output directory: targets.csv, control_points.csv, summary.json")->required();
+  sub->add_option("--points", o->points, "Number of tongue control points")->capture_default_str();
+  sub->add_flag("--left-half", o->left, "Points on the left half only (the seeds' 21-point set)");
+  sub->add_option("--radius", o->radius, "Spatial averaging radius, mm (0: trilinear sample)")->capture_default_str();
+  sub->add_flag("--key-frames", o->keyFrames, "Keep only the key TFs as measured, interpolate the rest");
+  sub->add_option("--interpolation", o->interpolation, "linear or cubic (with --key-frames)")->capture_default_str();
+  return {sub, [o]() {
+            const core::SpeakerDataset d = core::readDataset(o->speaker);
+            core::validateDatasetData(d);
+            const core::LoadedModel L = core::loadModel(o->model);
+            if (L.spec.components.empty()) throw InputError(o->model + ": the model has no FE tongue");
+            core::VolumeMesh tongue = L.components.at(L.spec.components.front().name);
+            tongue.scale(1e3);
+            motion::DatasetMotionOptions mo;
+            mo.points.count = o->points;
+            if (o->left) mo.points.side = motion::TongueSide::Left;
+            mo.averagingRadiusMm = o->radius;
+            mo.keyFramesOnly = o->keyFrames;
+            if (o->interpolation == "cubic") mo.interpolation = motion::TemporalInterpolation::NotAKnotCubic;
+            else if (o->interpolation != "linear") throw InputError("motion: --interpolation '" + o->interpolation + "' (expected linear or cubic)");
+            const motion::DatasetMotion m = motion::datasetMotion(d, tongue, mo);
+            core::StagedDirectory out(o->out, "summary.json", "motion");
+            motion::writeTrajectories(out.file("targets.csv"), m.trajectories, {"tongue control points from " + d.manifest});
+            core::CsvTable cp;
+            cp.comments = {"control points at TF1", "unit: mm"};
+            cp.columns = {"index", "x", "y", "z", "element"};
+            for (std::size_t k = 0; k < m.points.size(); ++k)
+              cp.rows.push_back({double(k), m.points[k].position[0], m.points[k].position[1], m.points[k].position[2], double(m.points[k].element)});
+            core::writeCsv(out.file("control_points.csv"), cp);
+            nlohmann::json s;
+            s["speaker"] = d.name;
+            s["frames"] = d.numFrames();
+            s["points"] = m.points.size();
+            s["averaging_radius_mm"] = o->radius;
+            s["key_frames_only"] = o->keyFrames;
+            core::writeFileAtomic(out.file("summary.json"), s.dump(2) + "\n");
+            out.commit();
+            core::logInfo() << "motion: " << m.points.size() << " control points over " << d.numFrames() << " TFs written to " << o->out;
+            return 0;
+          }};
+}
+
+}  // namespace orosim::cli

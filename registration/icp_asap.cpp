@@ -52,6 +52,7 @@ IcpAsapResult registerIcpAsap(const core::TriMesh& templ, const core::TriMesh& t
       r.history.push_back(rec);
       if (rec.maxMove <= moveTol) break;
     }
+    r.levelVertices.push_back(r.surface.vertices);
   }
   asap.energy(r.surface.vertices, o.allowScale, &r.scales);
   return r;

@@ -42,6 +42,7 @@ struct IcpAsapResult {
   core::TriMesh surface;             // the template's connectivity, deformed
   std::vector<IcpIteration> history;
   std::vector<double> scales;        // final per-vertex ASAP scales s_i
+  std::vector<std::vector<core::Vec3>> levelVertices;  // the surface at the end of each level
 };
 
 // InputError when a surface is empty or invalid, the schedule is empty or has a weight <= 0,

@@ -27,6 +27,9 @@ double elementScore(const core::ElementQuality& q, const MeshRepairOptions& o) {
 
 namespace {
 
+// The repair penalty of one element's score.
+double penaltyOf(double score) { return score < 1.2 ? (1.2 - score) * (1.2 - score) : 0.0; }
+
 // The search's cheap score: min(shape / floor, scaledJacobian / floor) from the corner
 // matrices only (about 20 times cheaper than qualityOf); elementScore decides pass or fail.
 double cornerScore(const core::VolumeMesh& m, int e, const core::QualityFloors& f) {
@@ -144,10 +147,7 @@ class Repairer {
     for (int n : inner) around.insert(incident_[n].begin(), incident_[n].end());
     const auto penalty = [&] {
       double p = 0;
-      for (int e : around) {
-        const double sc = cornerScore(m_, e, o_.floors);
-        p += sc < 1.2 ? (1.2 - sc) * (1.2 - sc) : 0.0;
-      }
+      for (int e : around) p += penaltyOf(cornerScore(m_, e, o_.floors));
       return p;
     };
     const double before = penalty();
@@ -206,7 +206,7 @@ class Repairer {
       const double s = cornerScore(m_, e, o_.floors);
       worst = std::min(worst, s);
       mean += std::min(s, 5.0);
-      penalty += s < 1.2 ? (1.2 - s) * (1.2 - s) : 0.0;
+      penalty += penaltyOf(s);
     }
     mean /= static_cast<double>(incident_[n].size());
     ++evaluations_;
@@ -238,8 +238,8 @@ MeshRepairReport repairMesh(core::VolumeMesh& mesh, const core::TriMesh* target,
   Repairer rep(mesh, target, o);
   std::vector<int> bad = rep.failing();
   r.failingBefore = static_cast<int>(bad.size());
-  int ring = 0;
-  while (!bad.empty() && r.sweeps < o.maxSweeps) {
+  int ring = 0, stalled = 0;
+  while (!bad.empty() && r.sweeps < o.maxSweeps && stalled < o.maxStalledSweeps) {
     ++r.sweeps;
     const std::vector<int> nodes = rep.patch(bad, ring);
     for (int n : nodes) r.nodeMoves += rep.relax(n, false);
@@ -250,9 +250,11 @@ MeshRepairReport repairMesh(core::VolumeMesh& mesh, const core::TriMesh* target,
         ++r.patchSmoothings;
         now = rep.failing();
       }
+      stalled += ring == o.maxRing;
       ring = std::min(ring + 1, o.maxRing);
     } else {
       ring = 0;
+      stalled = 0;
     }
     bad = now;
   }

@@ -32,6 +32,7 @@ struct MeshRepairOptions {
   bool checkAspectRatio = false;   // also require aspectRatio <= floors.aspectRatio
   double surfaceTolerance = 1e-4;  // mesh unit (0.1 mm for a mesh in m)
   int maxSweeps = 60;
+  int maxStalledSweeps = 8;        // give up after this many sweeps at maxRing fixing nothing
   int polishSweeps = 3;
   int maxRing = 3;                 // widest neighbourhood around the failing elements
   int maxEvaluationsPerNode = 60;  // compass-search budget of one node visit

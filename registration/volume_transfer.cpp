@@ -85,4 +85,18 @@ VolumeTransferResult transferVolume(const core::VolumeMesh& templ, const std::ve
   return r;
 }
 
+TransferAndRepairResult transferAndRepair(const core::VolumeMesh& templ, const IcpAsapResult& icp, const core::TriMesh& target,
+                                          const MeshRepairOptions& repair) {
+  if (icp.levelVertices.empty()) throw InputError("transferAndRepair: the ICP result has no levels");
+  TransferAndRepairResult r;
+  for (int level = static_cast<int>(icp.levelVertices.size()) - 1; level >= 0; --level) {
+    r.transfer = transferVolume(templ, icp.levelVertices[level]);
+    r.repair = repairMesh(r.transfer.mesh, &target, repair);
+    r.level = level;
+    r.failingByLevel.push_back(r.repair.failingAfter);
+    if (r.repair.passed()) break;
+  }
+  return r;
+}
+
 }  // namespace orosim::registration

@@ -102,23 +102,32 @@ TEST(MeshRepair, TemplateRegisteredToArtiSynthTongue) {
   core::TriMesh target = core::readSurface(path);
   target.scale(1000);  // the file is in metres (extent about 0.06)
   const double volume = core::enclosedVolume(target);
+  ASSERT_GT(volume, 0);  // outward-oriented, as the correspondences need
   const core::VolumeMesh tmpl = testing::tongueMm();
   const SimilarityIcpResult pre = alignSimilarity(tmpl.boundarySurface(), target);
   core::VolumeMesh aligned = tmpl;
   for (Vec3& v : aligned.nodes) v = pre.transform(v);
-  core::VolumeMesh out;
-  double dist = 0;
-  IcpAsapOptions stiff;  // a different tongue, not a warp of this one: stop at wASAP 1
-  stiff.asapSchedule = {10, 3, 1};
-  const MeshRepairReport r = registerAndRepair(aligned, target, out, dist, 0.5, stiff);
+  const IcpAsapResult icp = registerIcpAsap(aligned.boundarySurface(), target);
+  MeshRepairOptions o;
+  o.surfaceTolerance = 0.5;  // mm
+  const TransferAndRepairResult tr = transferAndRepair(aligned, icp, target, o);
+  const MeshRepairReport& r = tr.repair;
+  std::string tried;
+  for (int f : tr.failingByLevel) tried += " " + std::to_string(f);
+  const double icpDist = surfaceDistance(core::TriMesh{icp.levelVertices[tr.level], icp.surface.faces}, target).symmetricMean;
+  const double dist = surfaceDistance(tr.transfer.mesh.boundarySurface(), target).symmetricMean;
   std::printf("ArtiSynth tongue: %zu vertices, volume %.0f mm^3; similarity pre-alignment scale %.3f, mean distance %.3f mm; "
-              "after ICP + ASAP + repair %.3f mm\n",
-              target.vertices.size(), volume, pre.transform.s, pre.meanDistance, dist);
+              "ICP + ASAP %.3f mm at the most relaxed level; elements failing after repair, levels tried from relaxed:%s; level %d "
+              "(wASAP %g) used: %.3f mm after ICP, %.3f mm after repair (moved surface nodes within %.3f mm)\n",
+              target.vertices.size(), volume, pre.transform.s, pre.meanDistance,
+              surfaceDistance(icp.surface, target).symmetricMean, tried.c_str(), tr.level,
+              IcpAsapOptions{}.asapSchedule[tr.level], icpDist, dist, r.maxSurfaceDistance);
   printSummary("transfer", r.before);
   printSummary("repaired", r.after);
   EXPECT_EQ(r.failingAfter, 0);
   EXPECT_EQ(r.after.inverted, 0);
-  EXPECT_LT(dist, pre.meanDistance);
+  EXPECT_LT(dist, 1.0);
+  EXPECT_LE(r.maxSurfaceDistance, 0.5 + 1e-9);
 }
 
 }  // namespace

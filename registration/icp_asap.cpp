@@ -25,6 +25,7 @@ IcpAsapResult registerIcpAsap(const core::TriMesh& templ, const core::TriMesh& t
   for (double w : o.asapSchedule)
     if (!(w > 0)) throw InputError("ICP+ASAP options: asapSchedule has " + std::to_string(w) + ", expected weights > 0");
   if (!(o.wCorr > 0)) throw InputError("ICP+ASAP options: wCorr = " + std::to_string(o.wCorr) + ", expected > 0");
+  requireOutward(templ, "ICP+ASAP template surface");
   const AsapDeformation asap(templ, o.edgeWeights);
   const TargetSurface tgt(target);
   const double moveTol = o.tolerance * core::boundingBox(target.vertices).diagonal().norm();
@@ -107,8 +108,7 @@ void principalFrame(const core::TriMesh& m, Vec3& c, Eigen::Matrix3d& axes, doub
 }  // namespace
 
 SimilarityIcpResult alignSimilarity(const core::TriMesh& moving, const core::TriMesh& target, const SimilarityIcpOptions& o) {
-  moving.validate("similarity ICP moving surface");
-  if (moving.faces.empty()) throw InputError("similarity ICP moving surface: expected a triangle surface, got no faces");
+  requireOutward(moving, "similarity ICP moving surface");
   const TargetSurface tgt(target);
   if (!o.principalAxes) return similarityIcp(moving, tgt, Similarity{}, o);
   Vec3 cm, ct;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "src/core/error.h"
 #include "src/core/surface_ops.h"
@@ -32,9 +33,18 @@ std::vector<Vec3> vertexNormals(const core::TriMesh& m) {
   return n;
 }
 
+void requireOutward(const core::TriMesh& m, const std::string& what) {
+  m.validate(what);
+  if (m.faces.empty()) throw InputError(what + ": expected a triangle surface, got no faces");
+  if (!core::surfaceTopology(m).watertight()) return;  // an open surface has no inside to check
+  const double v = core::enclosedVolume(m);
+  if (!(v > 0))
+    throw InputError(what + ": a closed surface oriented inward (enclosed volume " + std::to_string(v) +
+                     "); expected faces counter-clockwise seen from outside");
+}
+
 TargetSurface::TargetSurface(const core::TriMesh& target) : mesh_(target) {
-  target.validate("registration target surface");
-  if (target.faces.empty()) throw InputError("registration target surface: expected a triangle surface, got no faces");
+  requireOutward(target, "registration target surface");
   tree_ = core::TriangleTree(mesh_);
   vertexNormals_ = registration::vertexNormals(mesh_);
   faceNormals_ = registration::faceNormals(mesh_);

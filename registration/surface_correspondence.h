@@ -12,6 +12,7 @@
 // opposite side of a thin part is never matched). Both surfaces must be oriented outward
 // (counter-clockwise seen from outside). Unit: that of the inputs.
 #pragma once
+#include <string>
 #include <vector>
 
 #include "registration/asap_deformation.h"
@@ -24,6 +25,9 @@ namespace orosim::registration {
 std::vector<core::Vec3> vertexNormals(const core::TriMesh& m);
 // Unit face normals (zero for a zero-area face).
 std::vector<core::Vec3> faceNormals(const core::TriMesh& m);
+
+// InputError naming `what` when m is invalid, has no faces, or is closed and oriented inward.
+void requireOutward(const core::TriMesh& m, const std::string& what);
 
 struct CorrespondenceOptions {
   bool symmetric = true;           // false: forward pairs only
@@ -42,7 +46,7 @@ struct CorrespondenceStats {
 // The target with what the queries need, built once per registration.
 class TargetSurface {
  public:
-  explicit TargetSurface(const core::TriMesh& target);  // InputError when it has no faces
+  explicit TargetSurface(const core::TriMesh& target);  // InputError as requireOutward
   const core::TriMesh& mesh() const { return mesh_; }
   const core::TriangleTree& tree() const { return tree_; }
   const std::vector<core::Vec3>& vertexNormals() const { return vertexNormals_; }

@@ -158,6 +158,16 @@ TEST(IcpAsap, RejectsBadOptions) {
   o.asapSchedule.clear();
   EXPECT_THROW(registerIcpAsap(tmpl, tmpl, o), InputError);
   EXPECT_THROW(registerIcpAsap(tmpl, core::TriMesh{}), InputError);
+  core::TriMesh inward = tmpl;
+  for (auto& f : inward.faces) std::swap(f[1], f[2]);
+  try {
+    registerIcpAsap(tmpl, inward);
+    ADD_FAILURE() << "no InputError for an inward target";
+  } catch (const InputError& e) {
+    std::printf("inward target: %s\n", e.what());
+    EXPECT_NE(std::string(e.what()).find("registration target surface: a closed surface oriented inward"), std::string::npos);
+  }
+  EXPECT_THROW(alignSimilarity(inward, tmpl), InputError);
 }
 
 }  // namespace

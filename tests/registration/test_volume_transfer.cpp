@@ -42,6 +42,9 @@ TEST(VolumeTransfer, AffineBoundaryMapIsExactInsideRegularGrid) {
   EXPECT_EQ(r.boundaryNodes.size(), 6u * 16 + 12u * 4 + 8u);  // face, edge and corner nodes of a 6^3 lattice
   EXPECT_LT(err, 1e-12);
   EXPECT_THROW(transferVolume(grid, {Vec3::Zero()}), InputError);
+  core::TriMesh stray = grid.boundarySurface();
+  stray.vertices[3] += Vec3(0.5, 0, 0);
+  EXPECT_THROW(boundaryNodeIds(grid, stray), InputError);
 }
 
 TEST(VolumeTransfer, TranslationOfTemplateTongueIsExact) {

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+#include <vector>
 
 #include "src/core/error.h"
 
@@ -26,7 +26,83 @@ double kktViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& g, const Bo
   return v;
 }
 
+double kktScale(const BoxQp& qp) {
+  return std::max({1.0, qp.c.cwiseAbs().maxCoeff(), qp.Q.diagonal().cwiseAbs().maxCoeff()});
+}
+
 }  // namespace
+
+QpResult solveBoxQpActiveSet(const BoxQp& qp, const Eigen::VectorXd& a0, double tolerance) {
+  validateBoxQp(qp);
+  const Eigen::Index n = qp.c.size();
+  const Eigen::MatrixXd Q = qp.Q.selfadjointView<Eigen::Lower>();
+  const double tol = tolerance * kktScale(qp);
+  Eigen::VectorXd x = a0.size() == n ? a0 : Eigen::VectorXd::Zero(n);
+  x = x.cwiseMax(qp.lower).cwiseMin(qp.upper);
+  // -1 at lower, +1 at upper, 0 free.
+  Eigen::VectorXi at(n);
+  for (Eigen::Index i = 0; i < n; ++i) at[i] = x[i] <= qp.lower[i] ? -1 : (x[i] >= qp.upper[i] ? 1 : 0);
+  const int maxIterations = static_cast<int>(10 * n + 100);
+  for (int it = 0; it < maxIterations; ++it) {
+    std::vector<Eigen::Index> F;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (at[i] == 0) F.push_back(i);
+    const Eigen::Index nf = static_cast<Eigen::Index>(F.size());
+    if (nf > 0) {
+      // Minimiser of the face: Q_FF y = -(c_F + Q_FW x_W).
+      Eigen::MatrixXd QFF(nf, nf);
+      Eigen::VectorXd rhs(nf);
+      const Eigen::VectorXd g = Q * x + qp.c;
+      for (Eigen::Index a = 0; a < nf; ++a) {
+        rhs[a] = -g[F[a]];
+        for (Eigen::Index b = 0; b < nf; ++b) QFF(a, b) = Q(F[a], F[b]);
+      }
+      const Eigen::LLT<Eigen::MatrixXd> llt(QFF);
+      if (llt.info() != Eigen::Success) throw NumericalError("inverse QP: active set: Q is not positive definite on a face");
+      const Eigen::VectorXd p = llt.solve(rhs);  // step from x on the free set
+      double alpha = 1;
+      Eigen::Index block = -1;
+      int side = 0;
+      for (Eigen::Index a = 0; a < nf; ++a) {
+        const Eigen::Index i = F[a];
+        if (p[a] < 0 && x[i] + p[a] < qp.lower[i]) {
+          const double s = (qp.lower[i] - x[i]) / p[a];
+          if (s < alpha) alpha = s, block = i, side = -1;
+        } else if (p[a] > 0 && x[i] + p[a] > qp.upper[i]) {
+          const double s = (qp.upper[i] - x[i]) / p[a];
+          if (s < alpha) alpha = s, block = i, side = 1;
+        }
+      }
+      for (Eigen::Index a = 0; a < nf; ++a) x[F[a]] += alpha * p[a];
+      if (block >= 0) {
+        x[block] = side < 0 ? qp.lower[block] : qp.upper[block];
+        at[block] = side;
+        continue;
+      }
+    }
+    // On the face's minimiser: release the bound with the most negative multiplier.
+    const Eigen::VectorXd g = Q * x + qp.c;
+    Eigen::Index worst = -1;
+    double most = -tol;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (at[i] == 0 || qp.lower[i] == qp.upper[i]) continue;
+      const double lambda = at[i] < 0 ? g[i] : -g[i];
+      if (lambda < most) most = lambda, worst = i;
+    }
+    if (worst < 0) {
+      QpResult r;
+      r.a = x;
+      r.iterations = it + 1;
+      r.converged = true;
+      r.status = "Converged (active set)";
+      r.objective = qpObjective(qp, r.a);
+      r.kktResidual = qpKktResidual(qp, r.a);
+      return r;
+    }
+    at[worst] = 0;
+  }
+  throw NumericalError("inverse QP: active set did not terminate in " + std::to_string(maxIterations) + " iterations");
+}
 
 QpResult ProjectedNewtonQpSolver::solve(const BoxQp& qp, const Eigen::VectorXd& a0) {
   validateBoxQp(qp);
@@ -35,8 +111,7 @@ QpResult ProjectedNewtonQpSolver::solve(const BoxQp& qp, const Eigen::VectorXd& 
     throw InputError("inverse QP: starting point has " + std::to_string(a0.size()) +
                      " entries, expected " + std::to_string(n));
   const auto Q = qp.Q.selfadjointView<Eigen::Lower>();
-  const double scale =
-      std::max({1.0, qp.c.cwiseAbs().maxCoeff(), qp.Q.diagonal().cwiseAbs().maxCoeff()});
+  const double scale = kktScale(qp);
   const double tol = options_.tolerance * scale;
   constexpr double sigma = 1e-4;  // Armijo fraction
   constexpr int maxHalvings = 60;
@@ -55,10 +130,9 @@ QpResult ProjectedNewtonQpSolver::solve(const BoxQp& qp, const Eigen::VectorXd& 
   double viol = kktViolation(x_, g_, qp);
   for (; viol > tol; ++it) {
     if (it >= options_.maxIterations) {
-      std::ostringstream s;
-      s << "inverse QP: projected Newton did not converge in " << options_.maxIterations
-        << " iterations (KKT violation " << viol << ", tolerance " << tol << ")";
-      throw NumericalError(s.str());
+      QpResult r = solveBoxQpActiveSet(qp, x_, options_.tolerance);  // stalled: finish exactly
+      r.iterations += it;
+      return r;
     }
     // Width of the binding zone: shrinks with the projected gradient near the solution.
     double w = 0;
@@ -116,10 +190,9 @@ QpResult ProjectedNewtonQpSolver::solve(const BoxQp& qp, const Eigen::VectorXd& 
       if (accepted) break;
     }
     if (!accepted) {
-      std::ostringstream s;
-      s << "inverse QP: projected Newton line search failed at iteration " << it
-        << " (KKT violation " << viol << ", tolerance " << tol << ")";
-      throw NumericalError(s.str());
+      QpResult r = solveBoxQpActiveSet(qp, x_, options_.tolerance);
+      r.iterations += it;
+      return r;
     }
     x_.swap(trial_);
     g_.noalias() = Q * x_;

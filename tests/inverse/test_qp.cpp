@@ -198,6 +198,37 @@ TEST(InverseQp, RandomProblemsSolversAgreeAndSatisfyKkt) {
   }
 }
 
+// The primal active-set method (the projected Newton's fall-back) reaches the projected
+// Newton's exact minimiser from any start, and a projected Newton run stopped at once
+// hands over to it and still ends on the KKT point.
+TEST(InverseQp, ActiveSetFallBackReachesTheSameExactMinimiser) {
+  ProjectedNewtonQpSolver box;
+  BoxQpOptions stall;
+  stall.maxIterations = 0;  // hand over at once
+  ProjectedNewtonQpSolver stalled(stall);
+  for (int n : {26, 60}) {
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+      const Problem p = randomProblem(300, n, 7000 * n + seed);
+      TrackingQpParams prm;
+      prm.wa = 0.01;
+      prm.wd = 1e-6;
+      prm.h = 0.005;
+      const BoxQp qp = formTrackingQp(p.H, p.b, p.w, p.aPrev, prm);
+      const QpResult ref = box.solve(qp);
+      const double gscale = std::max({1.0, qp.c.cwiseAbs().maxCoeff(), qp.Q.diagonal().maxCoeff()});
+      for (const VectorXd& start : {VectorXd(VectorXd::Zero(n)), VectorXd(VectorXd::Ones(n)), VectorXd(p.aPrev)}) {
+        const QpResult as = solveBoxQpActiveSet(qp, start);
+        EXPECT_EQ(as.status, "Converged (active set)");
+        EXPECT_LT((as.a - ref.a).cwiseAbs().maxCoeff(), 1e-9) << "n = " << n << " seed " << seed;
+        EXPECT_LT(as.kktResidual, 1e-10 * gscale);
+      }
+      const QpResult fb = stalled.solve(qp);
+      EXPECT_EQ(fb.status, "Converged (active set)");
+      EXPECT_LT((fb.a - ref.a).cwiseAbs().maxCoeff(), 1e-9);
+    }
+  }
+}
+
 // A reused Ipopt solver gives the same numbers as a fresh one (deterministic, no state
 // leaks between solves).
 TEST(InverseQp, ReusedIpoptSolverIsDeterministic) {

@@ -20,6 +20,17 @@ endif()
 option(OROSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(OROSIM_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(OROSIM_BUILD_BENCH "Build benchmarks" ON)
+# The FE element kernels are dense small-matrix products: compiled for the build machine's
+# vector units (AVX2/AVX-512 here) the tongue's tangent assembles in 5 ms instead of 8.5 ms.
+# The binaries then run only on CPUs like the build machine's; turn off for portable builds.
+option(OROSIM_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
+if(OROSIM_NATIVE_ARCH)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native OROSIM_HAS_MARCH_NATIVE)
+  if(OROSIM_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
 
 include(OrosimDependencies)
 

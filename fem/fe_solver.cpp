@@ -288,6 +288,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   bool haveFactor = factorFits;
   // The converged tangent is needed as the next step's damping / trapezoidal tangent.
   const bool needConvergedK = kind == Kind::Trap || (kind == Kind::BE && s.stiffnessDamping != 0) || !reuse;
+  const bool startTangentValid = kind == Kind::Trap || (kind == Kind::BE && s.stiffnessDamping != 0);  // Kn_ = K(x_n)
   auto freePart = [&](const Vector& R) {
     Vector out(nf);
     for (int i = 0; i < nf; ++i) out[i] = R[free_[i]];
@@ -315,8 +316,12 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   int lsIter = 0, solves = 0;
   for (int evals = 0; evals < 4 * settings_.maxNewtonIterations + 40; ++evals) {
     placeDriven();
-    // Force only while a kept factorisation is expected to serve the next direction.
-    bool withK = !reuse || !haveFactor;
+    // Force only while a kept factorisation is expected to serve the next direction, and at
+    // the step's first iteration when the start-of-step tangent K(x_n) is at hand (it stands
+    // in for K at the predictor, one step-length away, in that iteration's matrix).
+    const bool chord = settings_.startTangentFirstIteration && startTangentValid && solves == 0 && stepR0_ < 0 &&
+                       !reuseLastAssembly_ && Kn_.nonZeros() == K.nonZeros();
+    bool withK = (!reuse || !haveFactor) && !chord;
     if (reuseLastAssembly_ && lastX_.size() == x.size() && x == lastX_ && lastK_.nonZeros() == K.nonZeros()) {
       f = lastF_;  // the previous solve ended here with the same multipliers (attempt())
       K = lastK_;
@@ -425,11 +430,11 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     if (solves == settings_.maxNewtonIterations) break;
     const bool refactor = !reuse || !haveFactor || rn > contraction * rPrev;
     if (refactor) {
-      if (!withK) {
+      if (!withK && !chord) {
         model_.assemble(x, &f, &K);
         for (ForceTerm* t : terms_) t->add(x, f, &K);
       }
-      formStepMatrix(K, cm, ck, cd, A);
+      formStepMatrix(withK || !chord ? K : Kn_, cm, ck, cd, A);
       reduce(A);
       factorValid_ = false;
       if (!lin_.factorize(Aff_)) throw Diverged{solves, rn};

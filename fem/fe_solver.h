@@ -27,6 +27,9 @@ struct SolverSettings {
   int maxRetries = 4;               // step halvings after an inversion or a diverging Newton
   bool reuseFactorization = false;  // modified Newton across iterations and steps (uncoupled); refactorises when an iteration reduces the residual by less than 4x
   double constraintTolerance = 1e-10;  // m: coupling position constraints at convergence
+  // The step's first Newton matrix uses the start-of-step tangent K(x_n) when the step has
+  // it (damping or trapezoidal), so that iteration assembles the force only.
+  bool startTangentFirstIteration = true;
 };
 
 struct SolveStats {

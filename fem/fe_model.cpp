@@ -164,7 +164,16 @@ Vector FeModel::restPositions() const {
 
 namespace {
 constexpr int kChunk = 8;  // quadrature points stacked into one element-matrix product
+
+// F = x_e' dN at a quadrature point, with J = det F; InvertedElement when J <= 0.
+template <int N, class DN>
+Eigen::Matrix3d checkedGradient(int e, const Eigen::Matrix<double, N, 3>& xe, const DN& dN, double& J) {
+  const Eigen::Matrix3d F = xe.transpose() * dN;
+  J = F.determinant();
+  if (!(J > 0)) throw InvertedElement(e, J);
+  return F;
 }
+}  // namespace
 
 template <int N>
 void FeModel::volumeTerm(int e, const Vector& x, double& v, Eigen::Matrix<double, 3 * N, 1>& dv,
@@ -188,9 +197,8 @@ void FeModel::volumeTerm(int e, const Vector& x, double& v, Eigen::Matrix<double
     for (int k = 0; k < nc; ++k) {
       const QP& q = qp_[e][q0 + k];
       const auto dN = q.dNdX.template topRows<N>();
-      const Eigen::Matrix3d F = xe.transpose() * dN;
-      const double J = F.determinant();
-      if (!(J > 0)) throw InvertedElement(e, J);
+      double J;
+      const Eigen::Matrix3d F = checkedGradient<N>(e, xe, dN, J);
       const Eigen::Matrix<double, N, 3> g = dN * F.inverse();
       for (int a = 0; a < N; ++a) Gs.col(k).template segment<3>(3 * a) = g.row(a).transpose();
       const double wj = q.w0 * J;
@@ -240,9 +248,8 @@ double FeModel::elementForce(int e, const Vector& x, Eigen::Matrix<double, 3 * N
     for (int k = 0; k < nc; ++k) {
       const QP& q = qp_[e][q0 + k];
       const auto dN = q.dNdX.template topRows<N>();
-      const Eigen::Matrix3d F = xe.transpose() * dN;
-      const double J = F.determinant();
-      if (!(J > 0)) throw InvertedElement(e, J);
+      double J;
+      const Eigen::Matrix3d F = checkedGradient<N>(e, xe, dN, J);
       matrix_->evaluate(F, split, r);
       if (stiff != 1.0) {
         r.S *= stiff;

@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "src/core/element_shape.h"
@@ -341,12 +342,38 @@ TEST(TemplateModel, WrittenFilesReloadWithinTolerance) {
   std::filesystem::remove_all(dir);
 }
 
+// "" when a and b agree (numbers to a relative 1e-9: the generator's mass integrals round
+// differently on other vector units), else the path of the first difference.
+static std::string jsonDifference(const nlohmann::json& a, const nlohmann::json& b, const std::string& path) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    return std::abs(x - y) <= 1e-9 * std::max({1.0, std::abs(x), std::abs(y)}) ? "" : path + ": " + a.dump() + " vs " + b.dump();
+  }
+  if (a.type() != b.type() || a.size() != b.size()) return path + ": " + a.dump().substr(0, 80) + " vs " + b.dump().substr(0, 80);
+  if (a.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (!b.contains(it.key())) return path + "." + it.key() + ": missing";
+      const std::string d = jsonDifference(it.value(), b.at(it.key()), path + "." + it.key());
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.is_array()) {
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string d = jsonDifference(a[i], b[i], path + "[" + std::to_string(i) + "]");
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  return a == b ? "" : path + ": " + a.dump() + " vs " + b.dump();
+}
+
 TEST(TemplateModel, CheckedInTemplateIsReproduced) {
   const std::string path = std::string(OROSIM_SOURCE_DIR) + "/data/template/model.json";
   ASSERT_TRUE(std::filesystem::exists(path)) << path;
   const core::LoadedModel L = core::loadModel(path);
   const tmpl::Template& t = defaultTemplate();
-  EXPECT_EQ(core::modelToJson(L.spec), core::modelToJson(t.model));
+  EXPECT_EQ(jsonDifference(nlohmann::json::parse(core::modelToJson(L.spec)), nlohmann::json::parse(core::modelToJson(t.model)), "model"), "");
   const core::VolumeMesh& m = L.components.at("tongue");
   ASSERT_EQ(m.numNodes(), t.tongue.numNodes());
   for (std::size_t i = 0; i < m.numNodes(); ++i) ASSERT_LT((m.nodes[i] - t.tongue.nodes[i]).norm(), 1e-9);

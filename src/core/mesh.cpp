@@ -174,7 +174,10 @@ TriMesh VolumeMesh::boundarySurface() const {
       Face f{{-1, -1, -1, -1}, fd.n};
       for (int k = 0; k < fd.n; ++k) f.v[k] = c.v[fd.v[k]];
       std::array<int, 4> key = f.v;
-      std::sort(key.begin(), key.begin() + fd.n);
+      // Insertion sort of the fd.n <= 4 ids (std::sort here trips GCC 12's -Warray-bounds
+      // on its never-taken 16-element branch).
+      for (int a = 1; a < fd.n; ++a)
+        for (int b = a; b > 0 && key[b - 1] > key[b]; --b) std::swap(key[b - 1], key[b]);
       auto it = seen.find(key);
       if (it == seen.end())
         seen.emplace(key, std::make_pair(f, 1));

@@ -9,14 +9,14 @@
 #include <cstdlib>
 #include <vector>
 
+#include "bench/bench_clock.h"
 #include "acoustics/lpc.h"
 #include "acoustics/time_domain.h"
 #include "acoustics/tube.h"
 
 using namespace orosim::acoustics;
-using Clock = std::chrono::steady_clock;
-
-static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using orosim::bench::Clock;
+using orosim::bench::since;
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;

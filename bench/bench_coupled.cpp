@@ -9,13 +9,13 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/bench_clock.h"
 #include "src/core/model_loader.h"
 #include "src/model/coupled_model.h"
 
 using namespace orosim;
-using Clock = std::chrono::steady_clock;
-
-static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using orosim::bench::Clock;
+using orosim::bench::since;
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "bench/bench_clock.h"
 #include "fem/component_builder.h"
 #include "fem/fe_solver.h"
 #include "fem/linear_solver.h"
@@ -16,9 +17,8 @@
 
 using namespace orosim;
 using namespace orosim::fem;
-using Clock = std::chrono::steady_clock;
-
-static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using orosim::bench::Clock;
+using orosim::bench::since;
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;

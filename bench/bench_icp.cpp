@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <random>
 
+#include "bench/bench_clock.h"
 #include "registration/icp_asap.h"
 #include "registration/mesh_repair.h"
 #include "registration/surface_distance.h"
@@ -17,10 +18,10 @@
 #include "src/template/generator.h"
 
 using namespace orosim;
-using Clock = std::chrono::steady_clock;
+using orosim::bench::Clock;
+using orosim::bench::since;
 using core::Vec3;
 
-static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::atoi(argv[1]) : 5;

@@ -7,11 +7,13 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "bench/bench_clock.h"
 #include "inverse/controller.h"
 #include "src/core/model_loader.h"
 
 using namespace orosim;
-using Clock = std::chrono::steady_clock;
+using orosim::bench::Clock;
+using orosim::bench::since;
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 0.2;
@@ -40,7 +42,7 @@ int main(int argc, char** argv) {
     a[sl] = 0.15 * std::min(1.0, i * h / 0.08);
     const auto t = Clock::now();
     truth.step(h, a);
-    forwardBaseline += std::chrono::duration<double>(Clock::now() - t).count();
+    forwardBaseline += since(t);
     sample();
   }
   forwardBaseline /= steps;
@@ -71,7 +73,7 @@ int main(int argc, char** argv) {
       facs += s.factorizations;
       worst = std::max(worst, s.trackingError);
     }
-    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double wall = since(t0);
     const int qps = its - steps > 0 ? its - steps : 1;
     std::printf("%-6s: %.2f s wall for %.2f s (%.1f s per simulated s; target 15 s: ratio %.2f); per step %.2f forward steps "
                 "(= %.2f baseline), %.1f factorisations; forward %.0f %%, linearisation %.0f %%, QP %.2f %% (%.3f ms per "

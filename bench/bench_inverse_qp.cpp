@@ -8,14 +8,14 @@
 #include <random>
 #include <vector>
 
+#include "bench/bench_clock.h"
 #include "inverse/box_qp.h"
 #include "inverse/ipopt_qp.h"
 #include "inverse/qp.h"
 
 using namespace orosim::inverse;
-using Clock = std::chrono::steady_clock;
-
-static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using orosim::bench::Clock;
+using orosim::bench::since;
 
 int main(int argc, char** argv) {
   const int problems = argc > 1 ? std::atoi(argv[1]) : 40;

@@ -9,14 +9,14 @@
 #include <random>
 #include <string>
 
+#include "bench/bench_clock.h"
 #include "registration/cpd.h"
 #include "src/core/io_surface.h"
 
 using namespace orosim;
 using namespace orosim::registration;
-using Clock = std::chrono::steady_clock;
-
-static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using orosim::bench::Clock;
+using orosim::bench::since;
 
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 5000;

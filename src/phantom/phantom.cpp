@@ -132,20 +132,7 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
   // take E's level scaled by 1 +- asymmetry).
   std::vector<std::string> names;
   for (const auto& e : m.exciters().exciters()) names.push_back(e.name);
-  auto activationsAt = [&](double time) {
-    std::vector<std::string> base = names;
-    std::vector<double> scale(names.size(), 1.0);
-    for (std::size_t k = 0; k < names.size(); ++k) {
-      const std::string& n = names[k];
-      if (o.effects.asymmetry != 0 && n.size() > 2 && (n.substr(n.size() - 2) == "_L" || n.substr(n.size() - 2) == "_R")) {
-        base[k] = n.substr(0, n.size() - 2);
-        scale[k] = n.back() == 'L' ? 1 + o.effects.asymmetry : 1 - o.effects.asymmetry;
-      }
-    }
-    std::vector<double> a = o.utterance.activationsAt(base, time);
-    for (std::size_t k = 0; k < a.size(); ++k) a[k] = std::min(1.0, a[k] * scale[k]);
-    return a;
-  };
+  auto activationsAt = [&](double time) { return sidedActivations(o.utterance, names, o.effects.asymmetry, time); };
 
   PhantomReport rep;
   const std::vector<double> rest(names.size(), 0.0);

@@ -73,6 +73,22 @@ Utterance compressUtterance(const Utterance& u, int frames, double framePeriod) 
   return c;
 }
 
+std::vector<double> sidedActivations(const Utterance& u, const std::vector<std::string>& exciters, double asymmetry, double t) {
+  std::vector<std::string> base = exciters;
+  std::vector<double> scale(exciters.size(), 1.0);
+  for (std::size_t k = 0; k < exciters.size(); ++k) {
+    const std::string& n = exciters[k];
+    const bool left = n.size() > 2 && n.compare(n.size() - 2, 2, "_L") == 0, right = n.size() > 2 && n.compare(n.size() - 2, 2, "_R") == 0;
+    if (left || right) {
+      base[k] = n.substr(0, n.size() - 2);
+      scale[k] = left ? 1 + asymmetry : 1 - asymmetry;
+    }
+  }
+  std::vector<double> a = u.activationsAt(base, t);
+  for (std::size_t k = 0; k < a.size(); ++k) a[k] = std::min(1.0, a[k] * scale[k]);
+  return a;
+}
+
 void validateUtterance(const Utterance& u) {
   if (u.frames < 2) throw InputError("utterance '" + u.text + "': at least 2 TFs are needed");
   if (!(u.framePeriod > 0) || !(u.widthFrames > 0) || !(u.leadFrames >= 0))

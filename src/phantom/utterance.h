@@ -40,6 +40,12 @@ Utterance agisUtterance(double tongueLevel = 0.1, double jawLevel = 0.05);
 // TF apart), for quick phantoms.
 Utterance compressUtterance(const Utterance& u, int frames, double framePeriod);
 
+// Activations of a model's exciters at time t when the bilateral ones may be split into
+// NAME_L / NAME_R (as muscles::ExciterSet::splitBilateral names them): a split exciter takes
+// NAME's level x (1 + asymmetry) on the left and x (1 - asymmetry) on the right, capped at
+// 1; other names take their own level.
+std::vector<double> sidedActivations(const Utterance& u, const std::vector<std::string>& exciters, double asymmetry, double t);
+
 // Checks levels are in [0, 1], key TFs in range and increasing, and the timing positive.
 void validateUtterance(const Utterance& u);
 

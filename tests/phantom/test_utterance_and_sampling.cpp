@@ -63,6 +63,18 @@ TEST(Utterance, CompressionKeepsThePhonemeOrderAndValidationRejectsBadPatterns) 
   EXPECT_THROW(validateUtterance(bad), InputError);
 }
 
+TEST(Utterance, AsymmetrySplitsLeftAndRightAroundTheBilateralLevel) {
+  const Utterance u = agisUtterance(0.1, 0.05);
+  const double t = u.frameTime(10) - 1.5 * u.framePeriod;  // the /g/ peak: GGP at 0.1
+  const std::vector<double> a = sidedActivations(u, {"GGP_L", "GGP_R", "GGP", "SM_L", "IL_R"}, 0.3, t);
+  EXPECT_NEAR(a[0], 0.13, 1e-12);
+  EXPECT_NEAR(a[1], 0.07, 1e-12);
+  EXPECT_NEAR(a[2], 0.1, 1e-12);  // an unsplit exciter keeps its level
+  EXPECT_NEAR(a[3], 0.05 * 1.3, 1e-12);
+  EXPECT_EQ(a[4], 0.0);
+  EXPECT_EQ(sidedActivations(u, {"GGP_L"}, 0.0, t), u.activationsAt({"GGP"}, t));
+}
+
 TEST(Sampling, LocatorAgreesWithTheExhaustiveSearchAndReproducesThePoint) {
   const core::VolumeMesh& mesh = tmplMm().tongue;
   const MeshLocator loc(mesh);

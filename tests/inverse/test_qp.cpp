@@ -230,7 +230,8 @@ TEST(InverseQp, ActiveSetFallBackReachesTheSameExactMinimiser) {
 }
 
 // A reused Ipopt solver gives the same numbers as a fresh one (deterministic, no state
-// leaks between solves).
+// leaks between solves) up to round-off: the callbacks map Ipopt's own arrays, whose
+// alignment decides where vectorised sums start (a few ulps in the clean-room build).
 TEST(InverseQp, ReusedIpoptSolverIsDeterministic) {
   const Problem p1 = randomProblem(200, 26, 7), p2 = randomProblem(200, 26, 8);
   TrackingQpParams prm;
@@ -242,7 +243,7 @@ TEST(InverseQp, ReusedIpoptSolverIsDeterministic) {
   reused.solve(q1);
   const VectorXd a2 = reused.solve(q2).a;
   IpoptQpSolver fresh;
-  EXPECT_EQ((fresh.solve(q2).a - a2).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT((fresh.solve(q2).a - a2).cwiseAbs().maxCoeff(), 1e-14);
   ProjectedNewtonQpSolver box;
   EXPECT_EQ((box.solve(q2).a - ProjectedNewtonQpSolver().solve(q2).a).cwiseAbs().maxCoeff(), 0.0);
 }

@@ -284,7 +284,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   // convergence tests are the same, so the answer is that of full Newton.
   const bool reuse = settings_.reuseFactorization && !coupling_;
   constexpr double contraction = 0.25;
-  const bool factorFits = reuse && factorValid_ && factorCm_ == cm && factorCk_ == ck && factorCd_ == cd;
+  const bool factorFits = reuse && factorValid_ && lastCm_ == cm && lastCk_ == ck && lastCd_ == cd;
   bool haveFactor = factorFits;
   // The converged tangent is needed as the next step's damping / trapezoidal tangent.
   const bool needConvergedK = kind == Kind::Trap || (kind == Kind::BE && s.stiffnessDamping != 0) || !reuse;
@@ -443,7 +443,6 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       ++st.factorizations;
       haveFactor = true;
       factorValid_ = true;
-      factorCm_ = cm, factorCk_ = ck, factorCd_ = cd;
     }
     xPrev = x;
     if (coupling_) {

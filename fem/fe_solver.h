@@ -159,12 +159,11 @@ class FeSolver {
   double length_ = 1;
   double loadScale_ = 1;  // static load stepping: fraction of gravity applied
   double rtolOverride_ = 0;
-  bool factorValid_ = false;  // lin_ holds the step matrix with these coefficients
-  double factorCm_ = 0, factorCk_ = 0, factorCd_ = 0;
+  bool factorValid_ = false;  // lin_ holds the step matrix with coefficients lastC*_ (relinearize clears it)
   double stepR0_ = -1;              // first residual of the current step (attempt)
   bool lastTight_ = false;          // the last Newton solve met the tight residual tolerance
   bool reuseLastAssembly_ = false;  // the next solve starts where the last ended, same forces
-  double lastCm_ = 0, lastCk_ = 1, lastCd_ = 0;  // the last system's A = cm M + ck K + cd Kn  // inexact augmented-Lagrangian inner tolerance (0: settings')
+  double lastCm_ = 0, lastCk_ = 1, lastCd_ = 0;  // the last system's A = cm M + ck K + cd Kn
   // Coupling: driven DOFs (3 per driven node), the full-pattern entries coupling free rows
   // to driven columns (value index, free row, driven column) and driven to driven, the trial
   // unknowns and multipliers, and the last Schur pieces.

@@ -33,7 +33,7 @@ double kktScale(const BoxQp& qp) {
 }  // namespace
 
 QpResult solveBoxQpActiveSet(const BoxQp& qp, const Eigen::VectorXd& a0, double tolerance) {
-  validateBoxQp(qp);
+  validateBoxQp(qp, a0);
   const Eigen::Index n = qp.c.size();
   const Eigen::MatrixXd Q = qp.Q.selfadjointView<Eigen::Lower>();
   const double tol = tolerance * kktScale(qp);
@@ -105,11 +105,8 @@ QpResult solveBoxQpActiveSet(const BoxQp& qp, const Eigen::VectorXd& a0, double 
 }
 
 QpResult ProjectedNewtonQpSolver::solve(const BoxQp& qp, const Eigen::VectorXd& a0) {
-  validateBoxQp(qp);
+  validateBoxQp(qp, a0);
   const Eigen::Index n = qp.c.size();
-  if (a0.size() != 0 && a0.size() != n)
-    throw InputError("inverse QP: starting point has " + std::to_string(a0.size()) +
-                     " entries, expected " + std::to_string(n));
   const auto Q = qp.Q.selfadjointView<Eigen::Lower>();
   const double scale = kktScale(qp);
   const double tol = options_.tolerance * scale;

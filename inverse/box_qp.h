@@ -24,7 +24,8 @@ struct BoxQpOptions {
   double activeEpsilon = 1e-3; // upper limit of the binding-set width eps (variable units)
 };
 
-// Primal active-set method for a strictly convex box QP from a0 (clipped into the box):
+// Primal active-set method for a strictly convex box QP from a0 (size n, clipped into the
+// box; empty: from the projection of 0):
 // equality-constrained Newton steps on the free set, blocking bounds added, the bound with
 // the most negative multiplier released; KKT tolerance as above. NumericalError when Q_FF is
 // not positive definite or the iteration limit (10 n + 100) is reached.

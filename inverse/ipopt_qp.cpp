@@ -163,11 +163,8 @@ IpoptQpSolver::IpoptQpSolver(const IpoptQpOptions& o) : impl_(std::make_unique<I
 IpoptQpSolver::~IpoptQpSolver() = default;
 
 QpResult IpoptQpSolver::solve(const BoxQp& qp, const Eigen::VectorXd& a0) {
-  validateBoxQp(qp);
+  validateBoxQp(qp, a0);
   const Eigen::Index n = qp.c.size();
-  if (a0.size() != 0 && a0.size() != n)
-    throw InputError("inverse QP: starting point has " + std::to_string(a0.size()) +
-                     " entries, expected " + std::to_string(n));
   QpResult r;
   if ((qp.lower.array() == qp.upper.array()).all()) {  // nothing to optimise
     r.a = qp.lower;

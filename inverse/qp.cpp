@@ -131,6 +131,13 @@ BoxQp formTrackingQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& b,
   return qp;
 }
 
+void validateBoxQp(const BoxQp& qp, const Eigen::VectorXd& a0) {
+  validateBoxQp(qp);
+  if (a0.size() != 0 && a0.size() != qp.c.size())
+    throw InputError("inverse QP: starting point has " + std::to_string(a0.size()) + " entries, expected " +
+                     std::to_string(qp.c.size()));
+}
+
 void validateBoxQp(const BoxQp& qp) {
   const Eigen::Index n = qp.Q.rows();
   if (n < 1) throw InputError("inverse QP: Q is empty (expected n x n with n >= 1)");

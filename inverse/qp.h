@@ -65,6 +65,8 @@ double trackingNormalisationFactor(const Eigen::MatrixXd& H, const Eigen::Vector
 // (lower < +inf, upper > -inf), Q symmetric (to 1e-10 relative) and positive
 // semi-definite (LDLT pivots >= -1e-10 max|Q_ii|). Throws InputError saying what is wrong.
 void validateBoxQp(const BoxQp& qp);
+// The same, and a starting point a0 that is empty or has n entries.
+void validateBoxQp(const BoxQp& qp, const Eigen::VectorXd& a0);
 
 // 1/2 a'Qa + c'a.
 double qpObjective(const BoxQp& qp, const Eigen::VectorXd& a);

@@ -124,11 +124,8 @@ Command addInverseCommand(CLI::App& app) {
             for (double& t : tf.trajectories.times) t -= t0;
             inverse::InverseController c(m, std::move(tf.targets), tf.trajectories, cs);
             namespace fs = std::filesystem;
-            const fs::path out(o->out), tmp = out.string() + ".partial";
-            if (fs::exists(out) && !fs::is_empty(out) && !fs::exists(out / "summary.json"))
-              throw InputError("inverse: --out " + o->out + " exists and is not an earlier inverse output; refusing to replace it");
-            fs::remove_all(tmp);
-            fs::create_directories(tmp);
+            core::StagedDirectory staged(o->out, "summary.json", "inverse");  // written as OUT.partial, renamed at the end
+            const fs::path tmp(staged.path());
             core::CsvTable acts, errs;
             acts.columns = {"time_s"};
             for (const auto& e : m.exciters().exciters()) acts.columns.push_back(e.name);
@@ -184,8 +181,7 @@ Command addInverseCommand(CLI::App& app) {
                                      {"tracking_error_std_mm", sd},
                                      {"tracking_error_max_mm", worst}};
             core::writeFileAtomic((tmp / "summary.json").string(), j.dump(2) + "\n");
-            fs::remove_all(out);
-            fs::rename(tmp, out);
+            staged.commit();
             core::logInfo() << "inverse: " << steps << " steps, tracking error " << mean << " +- " << sd << " mm (max " << worst
                             << " mm); " << o->out;
             return 0;

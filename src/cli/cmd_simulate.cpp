@@ -169,11 +169,8 @@ Command addSimulateCommand(CLI::App& app) {
             namespace fs = std::filesystem;
             // Everything is written into a fresh temporary directory renamed into place at the
             // end: a failed run leaves no half-written output that looks whole.
-            const fs::path out(o->out), tmp = out.string() + ".partial";
-            if (fs::exists(out) && !fs::is_empty(out) && !fs::exists(out / "summary.json"))
-              throw InputError("simulate: --out " + o->out + " exists and is not an earlier simulate output; refusing to replace it");
-            fs::remove_all(tmp);
-            fs::create_directories(tmp);
+            core::StagedDirectory staged(o->out, "summary.json", "simulate");  // written as OUT.partial, renamed at the end
+            const fs::path tmp(staged.path());
             const int steps = static_cast<int>(std::lround(o->duration / o->step));
             std::vector<core::PvdEntry> series;
             core::VolumeMesh frame = L.components.at(m.tongueName());
@@ -340,8 +337,7 @@ Command addSimulateCommand(CLI::App& app) {
               j["contact_max_active_nodes"] = contactNodes;
             }
             core::writeFileAtomic((tmp / "summary.json").string(), j.dump(2) + "\n");
-            fs::remove_all(out);
-            fs::rename(tmp, out);
+            staged.commit();
             core::logInfo() << "simulated " << o->duration << " s in " << wall << " s wall: max tongue displacement "
                             << maxDisp * 1e3 << " mm; " << o->out << "/model.pvd";
             return 0;

@@ -244,16 +244,10 @@ TEST_F(BadDataset, WrongUnitsNanVoxelsAndMismatchedGridsAreRefused) {
   EXPECT_NE(e.find("metres"), std::string::npos) << e;
   t.scale(1e3);
   core::writeSurface(d_.surfaces.at("tongue"), t);
-  // A NaN voxel.
-  core::Image u = core::readNifti(d_.motionFields[1]);
-  u.at(1, 2, 3, 0) = std::nanf("");
-  std::ofstream(d_.motionFields[1], std::ios::binary) << [&] {
-    core::Image ok = u;
-    ok.at(1, 2, 3, 0) = 0;
-    return core::formatNifti(ok);
-  }();
-  // formatNifti refuses NaN, so patch the float in the file's bytes directly.
+  // A NaN voxel: formatNifti refuses NaN, so patch the float in the file's bytes (data at
+  // vox_offset 352).
   {
+    const core::Image u = core::readNifti(d_.motionFields[1]);
     std::string bytes = core::readFileBytes(d_.motionFields[1]);
     const std::size_t offset = 352 + 4 * u.index(1, 2, 3, 0);
     const float nan = std::nanf("");

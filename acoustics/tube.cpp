@@ -1,7 +1,9 @@
 #include "acoustics/tube.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "src/core/error.h"
 
@@ -27,115 +29,254 @@ void AreaFunction::validate(const char* what) const {
 
 namespace {
 
-struct Abcd {
-  cd a, b, c, d;
-  Abcd operator*(const Abcd& o) const {
-    return {a * o.a + b * o.c, a * o.b + b * o.d, c * o.a + d * o.c, c * o.b + d * o.d};
+// The chain product, evaluated for a chunk of frequencies at once. Per section, the
+// transmission line of per-unit-length series impedance Z (inertance, viscous resistance,
+// the uniform loss) and shunt admittance Y (compliance, thermal conductance, yielding wall;
+// Flanagan 1972) has the chain matrix
+//     [[cosh(g l), Z l shg], [Y l shg, cosh(g l)]],   g = sqrt(Z Y), shg = sinh(g l) / (g l),
+// both even functions of g, so of u = Z Y l^2: their Taylor series in u (Horner) replace the
+// complex square root and exponential while |u| is moderate (the usual case: k l < 2), the
+// exponential form is used beyond. Only the bottom row of the product is needed for
+// U_l / U_g = 1 / (K_c Z_rad + K_d), carried as a row vector (4 complex products a section
+// instead of 8). Real and imaginary parts are kept apart so the loops over the chunk vectorise.
+// Everything that depends on the frequency alone (viscous and thermal factors, wall
+// admittance, radiation) is computed once per frequency, not per section.
+constexpr int kChunk = 32;
+
+struct Tube {
+  const AreaFunction& a;
+  const TubeOptions& o;
+  std::vector<double> S;  // perimeters
+  Tube(const AreaFunction& af, const TubeOptions& opt) : a(af), o(opt) {
+    for (double A : a.area) S.push_back(2 * std::sqrt(M_PI * A));
   }
+  // |D|^2 and D = K_c Z_rad + K_d (H = 1 / D) for n <= kChunk frequencies.
+  void eval(const double* f, int n, double* dr, double* di) const;
 };
 
-// One cylindrical section as a transmission line with per-unit-length series impedance Z
-// (inertance + viscous resistance) and shunt admittance Y (compliance + thermal
-// conductance + yielding wall), after Flanagan (1972).
-Abcd section(double A, double l, double w, const TubeOptions& o) {
-  const double rho = o.density, c = o.soundSpeed;
-  const double S = 2 * std::sqrt(M_PI * A);  // perimeter of a circular section
-  cd Z(0, w * rho / A);
-  cd Y(0, w * A / (rho * c * c));
-  if (o.viscousLosses) Z += S / (A * A) * std::sqrt(w * rho * o.viscosity / 2);
-  if (o.lossRate > 0) Z += rho * o.lossRate / A;
-  if (o.thermalLosses) Y += S * (o.heatRatio - 1) / (rho * c * c) * std::sqrt(w * o.thermalDiffusivity / 2);
-  if (o.yieldingWalls) {
-    const cd zw = cd(o.wallResistance, w * o.wallMass - o.wallStiffness / w);  // per unit area
-    Y += S / zw;
+void Tube::eval(const double* f, int n, double* outR, double* outI) const {
+  const double rho = o.density, c = o.soundSpeed, rc2 = rho * c * c;
+  double w[kChunk], visc[kChunk], therm[kChunk], ywr[kChunk], ywi[kChunk];
+  double rcr[kChunk], rci[kChunk], rdr[kChunk], rdi[kChunk];
+  double ur[kChunk], ui[kChunk], zr[kChunk], zi[kChunk], yr[kChunk], yi[kChunk];
+  for (int k = 0; k < n; ++k) {
+    w[k] = 2 * M_PI * f[k];
+    visc[k] = o.viscousLosses ? std::sqrt(w[k] * rho * o.viscosity / 2) : 0.0;
+    therm[k] = o.thermalLosses ? (o.heatRatio - 1) / rc2 * std::sqrt(w[k] * o.thermalDiffusivity / 2) : 0.0;
+    ywr[k] = ywi[k] = 0;
+    if (o.yieldingWalls) {
+      const cd y = 1.0 / cd(o.wallResistance, w[k] * o.wallMass - o.wallStiffness / w[k]);  // per unit area
+      ywr[k] = y.real();
+      ywi[k] = y.imag();
+    }
+    rcr[k] = rci[k] = rdi[k] = 0;
+    rdr[k] = 1;
   }
-  // gamma = sqrt(Z Y), z0 = Z / gamma; cosh and sinh from one exponential.
-  const cd g = std::sqrt(Z * Y), z0 = Z / g;
-  const cd e = std::exp(g * l), ei = 1.0 / e;
-  const cd ch = 0.5 * (e + ei), sh = 0.5 * (e - ei);
-  return {ch, z0 * sh, sh / z0, ch};
+  for (std::size_t i = 0; i < a.area.size(); ++i) {
+    const double A = a.area[i], l = a.length[i], Si = S[i], l2 = l * l;
+    const double zLoss = rho * o.lossRate / A, zVisc = Si / (A * A), zInert = rho / A, yComp = A / rc2;
+    double umax = 0;
+    for (int k = 0; k < n; ++k) {
+      zr[k] = zVisc * visc[k] + zLoss;
+      zi[k] = w[k] * zInert;
+      yr[k] = Si * (therm[k] + ywr[k]);
+      yi[k] = w[k] * yComp + Si * ywi[k];
+      ur[k] = (zr[k] * yr[k] - zi[k] * yi[k]) * l2;
+      ui[k] = (zr[k] * yi[k] + zi[k] * yr[k]) * l2;
+      umax = std::max(umax, ur[k] * ur[k] + ui[k] * ui[k]);
+    }
+    // Terms of the series: the remainder after the u^N term is below |u|^(N+1) / (2N+2)!.
+    int N = 0;
+    if (umax <= 1.0) N = 8;        // 1 / 18!  < 2e-16
+    else if (umax <= 16.0) N = 13;  // 4^14 / 28! < 1e-21 (|u| <= 4)
+    double chr[kChunk], chi[kChunk], shr[kChunk], shi[kChunk];
+    if (N > 0) {
+      for (int k = 0; k < n; ++k) {
+        // Horner: ch = sum u^m / (2m)!, sh = sum u^m / (2m+1)!.
+        double pr = 1, pi = 0, qr = 1, qi = 0;
+        for (int m = N; m >= 1; --m) {
+          const double ca = 1.0 / ((2.0 * m - 1) * (2.0 * m)), cb = 1.0 / ((2.0 * m) * (2.0 * m + 1));
+          const double tr = ur[k] * pr - ui[k] * pi, ti = ur[k] * pi + ui[k] * pr;
+          pr = 1 + ca * tr;
+          pi = ca * ti;
+          const double sr = ur[k] * qr - ui[k] * qi, si = ur[k] * qi + ui[k] * qr;
+          qr = 1 + cb * sr;
+          qi = cb * si;
+        }
+        chr[k] = pr;
+        chi[k] = pi;
+        shr[k] = qr;
+        shi[k] = qi;
+      }
+    } else {
+      for (int k = 0; k < n; ++k) {
+        const cd g = std::sqrt(cd(ur[k], ui[k]));  // g l
+        const cd e = std::exp(g), ei = 1.0 / e;
+        const cd ch = 0.5 * (e + ei), sh = 0.5 * (e - ei) / g;
+        chr[k] = ch.real();
+        chi[k] = ch.imag();
+        shr[k] = sh.real();
+        shi[k] = sh.imag();
+      }
+    }
+    for (int k = 0; k < n; ++k) {
+      // b = Z l shg, c = Y l shg; (rc, rd) <- (rc ch + rd c, rc b + rd ch).
+      const double br = l * (zr[k] * shr[k] - zi[k] * shi[k]), bi = l * (zr[k] * shi[k] + zi[k] * shr[k]);
+      const double cr = l * (yr[k] * shr[k] - yi[k] * shi[k]), ci = l * (yr[k] * shi[k] + yi[k] * shr[k]);
+      const double ncr = rcr[k] * chr[k] - rci[k] * chi[k] + rdr[k] * cr - rdi[k] * ci;
+      const double nci = rcr[k] * chi[k] + rci[k] * chr[k] + rdr[k] * ci + rdi[k] * cr;
+      const double ndr = rcr[k] * br - rci[k] * bi + rdr[k] * chr[k] - rdi[k] * chi[k];
+      const double ndi = rcr[k] * bi + rci[k] * br + rdr[k] * chi[k] + rdi[k] * chr[k];
+      rcr[k] = ncr;
+      rci[k] = nci;
+      rdr[k] = ndr;
+      rdi[k] = ndi;
+    }
+  }
+  // [P_g, U_g] = K [P_l, U_l]; at the lips P_l = Z_rad U_l (0 for an ideal open end).
+  const double Al = a.area.back();
+  const double R = 128 * rho * c / (9 * M_PI * M_PI * Al), L = 8 * rho / (3 * M_PI * std::sqrt(M_PI * Al));
+  for (int k = 0; k < n; ++k) {
+    cd zrad = 0;
+    if (o.radiation) {
+      const cd jwL(0, w[k] * L);
+      zrad = R * jwL / (R + jwL);
+    }
+    const cd d = cd(rcr[k], rci[k]) * zrad + cd(rdr[k], rdi[k]);
+    outR[k] = d.real();
+    outI[k] = d.imag();
+  }
 }
 
-cd transferUnchecked(const AreaFunction& a, double f, const TubeOptions& o);
+cd denominator(const Tube& t, double f) {
+  double r, i;
+  t.eval(&f, 1, &r, &i);
+  return {r, i};
+}
+
+double norm2(const Tube& t, double f) { return std::norm(denominator(t, f)); }
+
+// The minimum of g on [lo, hi] (Brent: golden section with parabolic steps), from x0.
+double brentMinimum(const Tube& t, double lo, double hi, double x0, double tol, double& gmin) {
+  const double golden = 0.3819660112501051;
+  double x = x0, v = x0, w = x0, fx = norm2(t, x), fv = fx, fw = fx, d = 0, e = 0;
+  for (int it = 0; it < 100; ++it) {
+    const double m = 0.5 * (lo + hi), tol1 = tol + 1e-12 * std::abs(x), tol2 = 2 * tol1;
+    if (std::abs(x - m) <= tol2 - 0.5 * (hi - lo)) break;
+    bool golden_step = true;
+    if (std::abs(e) > tol1) {
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
+      q = 2 * (q - r);
+      if (q > 0) p = -p;
+      q = std::abs(q);
+      const double eOld = e;
+      e = d;
+      if (std::abs(p) < std::abs(0.5 * q * eOld) && p > q * (lo - x) && p < q * (hi - x)) {
+        d = p / q;
+        const double u = x + d;
+        if (u - lo < tol2 || hi - u < tol2) d = x < m ? tol1 : -tol1;
+        golden_step = false;
+      }
+    }
+    if (golden_step) {
+      e = (x < m ? hi : lo) - x;
+      d = golden * e;
+    }
+    const double u = std::abs(d) >= tol1 ? x + d : x + (d > 0 ? tol1 : -tol1);
+    const double fu = norm2(t, u);
+    if (fu <= fx) {
+      (u < x ? hi : lo) = x;
+      v = w; fv = fw;
+      w = x; fw = fx;
+      x = u; fx = fu;
+    } else {
+      (u < x ? lo : hi) = u;
+      if (fu <= fw || w == x) {
+        v = w; fv = fw;
+        w = u; fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u; fv = fu;
+      }
+    }
+  }
+  gmin = fx;
+  return x;
+}
+
+// Root of g(f) = target between a (g < target) and b (g >= target): Illinois regula falsi.
+double crossing(const Tube& t, double a, double b, double target, double tol) {
+  double fa = norm2(t, a) - target, fb = norm2(t, b) - target;
+  int side = 0;
+  for (int it = 0; it < 60 && std::abs(b - a) > tol; ++it) {
+    const double x = (a * fb - b * fa) / (fb - fa);
+    const double fx = norm2(t, x) - target;
+    if ((fx < 0) == (fa < 0)) {
+      a = x;
+      fa = fx;
+      if (side == -1) fb *= 0.5;
+      side = -1;
+    } else {
+      b = x;
+      fb = fx;
+      if (side == 1) fa *= 0.5;
+      side = 1;
+    }
+  }
+  return 0.5 * (a + b);
+}
 
 }  // namespace
 
 cd transferFunction(const AreaFunction& a, double f, const TubeOptions& o) {
   a.validate("area function");
   if (!(f > 0)) throw InputError("transfer function: frequency must be positive");
-  return transferUnchecked(a, f, o);
+  return 1.0 / denominator(Tube(a, o), f);
 }
-
-namespace {
-cd transferUnchecked(const AreaFunction& a, double f, const TubeOptions& o) {
-  const double w = 2 * M_PI * f;
-  Abcd K{1, 0, 0, 1};
-  for (std::size_t i = 0; i < a.area.size(); ++i) K = K * section(a.area[i], a.length[i], w, o);
-  // [P_g, U_g] = K [P_l, U_l]; at the lips P_l = Z_rad U_l.
-  cd zr = 0;
-  if (o.radiation) {
-    const double A = a.area.back(), rho = o.density, c = o.soundSpeed;
-    const double R = 128 * rho * c / (9 * M_PI * M_PI * A), L = 8 * rho / (3 * M_PI * std::sqrt(M_PI * A));
-    const cd jwL(0, w * L);
-    zr = R * jwL / (R + jwL);
-  }
-  return 1.0 / (K.c * zr + K.d);
-}
-}  // namespace
 
 std::vector<Formant> formants(const AreaFunction& a, const TubeOptions& o, double fmin, double fmax, double df, double minDrop) {
   a.validate("area function");
   if (!(fmin > 0) || !(fmax > fmin) || !(df > 0)) throw InputError("formants: expected 0 < fmin < fmax and df > 0");
-  auto dB = [&](double x) { return 20 * std::log10(std::abs(transferUnchecked(a, x, o)) + 1e-300); };
+  const Tube tube(a, o);
   // The tube's transfer function is all-pole (no zeros between formants), so its peaks are
-  // found on a coarse grid (10 df) and each is then resolved on the fine grid df around it:
-  // the same peaks as a scan of the whole range at df, for a tenth of the evaluations.
-  const double coarse = 10 * df;
-  std::vector<double> f, db;
-  for (double x = fmin; x <= fmax; x += coarse) {
-    f.push_back(x);
-    db.push_back(dB(x));
-  }
-  std::vector<Formant> out;
+  // bracketed on a coarse grid (10 df) evaluated in chunks; each is then located by Brent's
+  // minimisation of |D|^2 = 1/|H|^2 (smooth even at a lossless pole, where |H| is not) to
+  // df / 1000, and its -3 dB points (|D|^2 = 2 |D|^2_min) by regula falsi from the grid's
+  // bracket.
+  const double coarse = 10 * df, tol = 1e-3 * df;
+  std::vector<double> f, g;
+  for (double x = fmin; x <= fmax + 1e-9 * coarse; x += coarse) f.push_back(x);
   const int n = static_cast<int>(f.size());
+  g.resize(n);
+  for (int k0 = 0; k0 < n; k0 += kChunk) {
+    const int m = std::min(kChunk, n - k0);
+    double dr[kChunk], di[kChunk];
+    tube.eval(&f[k0], m, dr, di);
+    for (int k = 0; k < m; ++k) g[k0 + k] = dr[k] * dr[k] + di[k] * di[k];
+  }
+  auto dB = [](double gg) { return -10 * std::log10(gg + 1e-300); };
+  std::vector<Formant> out;
   for (int i = 1; i + 1 < n; ++i) {
-    if (!(db[i] > db[i - 1] && db[i] >= db[i + 1])) continue;
-    // Drop on both sides to the neighbouring minima.
+    if (!(g[i] < g[i - 1] && g[i] <= g[i + 1])) continue;
+    // Drop on both sides to the neighbouring minima of |H|.
     int l = i, r = i;
-    while (l > 0 && db[l - 1] <= db[l]) --l;
-    while (r + 1 < n && db[r + 1] <= db[r]) ++r;
-    // Fine grid over the bracketing coarse interval.
-    std::vector<double> ff, fd;
-    for (double x = f[i - 1]; x <= f[i + 1] + 1e-9 * df; x += df) {
-      ff.push_back(x);
-      fd.push_back(dB(x));
-    }
-    int m = 1;
-    for (int k = 1; k + 1 < static_cast<int>(ff.size()); ++k)
-      if (fd[k] > fd[m]) m = k;
-    const double y0 = fd[m - 1], y1 = fd[m], y2 = fd[m + 1];
-    const double denom = y0 - 2 * y1 + y2;
-    const double off = denom != 0 ? 0.5 * (y0 - y2) / denom : 0.0;
-    const double peakF = ff[m] + off * df, peakDb = y1 - 0.25 * (y0 - y2) * off;
-    if (peakDb - db[l] < minDrop || peakDb - db[r] < minDrop) continue;
-    // -3 dB points: the coarse interval where |H| crosses peak - 3 dB, then bisection.
-    auto crossing = [&](int dir) {
-      double inside = peakF, outside = std::numeric_limits<double>::quiet_NaN();
-      for (double x = peakF + dir * df; x >= fmin && x <= fmax; x += dir * coarse) {
-        if (dB(x) <= peakDb - 3) {
-          outside = x;
-          break;
-        }
-        inside = x;
+    while (l > 0 && g[l - 1] >= g[l]) --l;
+    while (r + 1 < n && g[r + 1] >= g[r]) ++r;
+    double gmin;
+    const double peakF = brentMinimum(tube, f[i - 1], f[i + 1], f[i], tol, gmin);
+    const double peakDb = dB(gmin);
+    if (peakDb - dB(g[l]) < minDrop || peakDb - dB(g[r]) < minDrop) continue;
+    const double target = 2 * gmin;
+    auto edge = [&](int dir) {
+      int k = peakF >= f[i] ? (dir > 0 ? i + 1 : i) : (dir > 0 ? i : i - 1);  // first grid point beyond the peak
+      double inner = peakF;
+      while (k >= 0 && k < n && g[k] < target) {
+        inner = f[k];
+        k += dir;
       }
-      if (std::isnan(outside)) return outside;
-      for (int it = 0; it < 30 && std::abs(outside - inside) > 1e-2 * df; ++it) {
-        const double mid = 0.5 * (inside + outside);
-        (dB(mid) <= peakDb - 3 ? outside : inside) = mid;
-      }
-      return 0.5 * (inside + outside);
+      if (k < 0 || k >= n) return std::numeric_limits<double>::quiet_NaN();
+      return crossing(tube, inner, f[k], target, tol);
     };
-    const double lo = crossing(-1), hi = crossing(+1);
+    const double lo = edge(-1), hi = edge(+1);
     out.push_back({peakF, hi - lo});
   }
   return out;

@@ -99,6 +99,10 @@ class FeSolver {
     lastF_ = c.f;
     lastK_ = c.K;
   }
+  // The coupling's constraint multipliers of the last step: the next step's Newton starts
+  // from them, so a saved state that must continue bit for bit (a checkpoint) keeps them.
+  const Vector& couplingMultipliers() const { return lambdaC_; }
+  void setCouplingMultipliers(const Vector& l) { lambdaC_ = l; }
   Vec3 position(int node) const { return x_.segment<3>(3 * node); }
 
   // One step of size h (substeps of h/2^k after inversions or divergence). Throws
@@ -150,7 +154,11 @@ class FeSolver {
   std::vector<bool> constrained_;
   std::vector<int> free_, fixedDofs_, freeIndex_;
   SparseMatrix Aff_, Afull_;
-  SparseMatrix Kn_;  // tangent at the start of the step (stiffness-proportional damping)
+  SparseMatrix Kn_;  // tangent at the start of the step (trapezoidal rule, first Newton matrix)
+  SparseMatrix Dn_;  // viscous damping matrix at the start of the step (FeModel::assembleViscous)
+  Vector DnX_;       // the positions Dn_ was assembled at
+  SparseMatrix lastD_;  // D at the end of the last step attempt (lastDX_), with its activations
+  Vector lastDX_;
   Vector lastX_, lastF_;  // last converged state, its internal force and tangent
   SparseMatrix lastK_;
   std::vector<int> reducedMap_;  // value index in the full matrix for each reduced value

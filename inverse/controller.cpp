@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "inverse/qp_backend.h"
 #include "src/core/error.h"
@@ -46,12 +47,26 @@ InverseController::InverseController(model::CoupledModel& m, std::vector<Target>
     if (g.kind == Target::Kind::Marker) m_.markerPosition(g.marker);  // throws for unknown markers
     if (!(g.weight >= 0)) throw InputError("inverse: target '" + g.name + "': weight must be non-negative");
   }
+  if (!s_.exciterWeights.empty() && s_.exciterWeights.size() != m_.exciters().size())
+    throw InputError("inverse: " + std::to_string(s_.exciterWeights.size()) + " per-exciter weights for " +
+                     std::to_string(m_.exciters().size()) + " exciters");
+  for (std::size_t k = 0; k < s_.exciterWeights.size(); ++k)
+    if (!(s_.exciterWeights[k] >= 0) || !std::isfinite(s_.exciterWeights[k]))
+      throw InputError("inverse: weight of exciter '" + m_.exciters().exciters()[k].name + "' must be finite and >= 0");
   aPrev_ = m_.activations();
   solvers_->backend.solver = s_.solver;
   solvers_->backend.trustRadius = s_.trustRadius;
 }
 
 InverseController::~InverseController() = default;
+
+void InverseController::restoreState(const ControllerState& st) {
+  if (st.aPrev.size() != m_.exciters().size())
+    throw InputError("inverse: restored controller state has " + std::to_string(st.aPrev.size()) + " activations for " +
+                     std::to_string(m_.exciters().size()) + " exciters");
+  aPrev_ = st.aPrev;
+  steps_ = st.steps;
+}
 
 std::vector<Vec3> InverseController::targetPositions() const {
   std::vector<Vec3> out;
@@ -86,12 +101,12 @@ Eigen::MatrixXd InverseController::targetJacobian() const {
   return J;
 }
 
-Eigen::VectorXd InverseController::targetVelocities() const {
+Eigen::VectorXd InverseController::targetVelocities(const Eigen::MatrixXd& J) const {
   Eigen::VectorXd v(m_.numVelocities());
   const int nx = m_.tongue().numDofs();
   v.head(nx) = m_.solver().velocities();
   for (int i = 0; i < m_.state().getNU(); ++i) v[nx + i] = m_.state().getU()[i];
-  return targetJacobian() * v;
+  return J * v;
 }
 
 ControllerStep InverseController::step(double h) {
@@ -129,24 +144,42 @@ ControllerStep InverseController::step(double h) {
     return act;
   };
   std::vector<double> safe = aPrev_;  // the previous step's activations stepped
+  TrackingQpParams qp;
+  qp.wm = s_.trackingWeight;
+  qp.wa = s_.activationWeight;
+  qp.wd = s_.dampingWeight;
+  qp.h = h;
+  if (!s_.exciterWeights.empty())
+    qp.activationWeights = Eigen::Map<const Eigen::VectorXd>(s_.exciterWeights.data(), ne);
+  const Eigen::VectorXd ap = Eigen::Map<const Eigen::VectorXd>(aPrev_.data(), ne);
+  Eigen::MatrixXd A, J;
   for (int it = 0;; ++it) {
     if (it > 0) m_.restore(start);
     a = forward(a, safe);
     safe = a;
     ++out.iterations;
     if (it + 1 >= s_.maxIterations) break;
-    // Linear model of the target velocities around a: v(a') = v(a) + A (a' - a).
+    // Linear model of the target velocities around a: v(a') = v(a) + A (a' - a). With
+    // reuseResponse, later iterations keep the first A (a chord iteration) and take only
+    // v(a) from the forward step just made.
     auto t = Clock::now();
-    const Eigen::MatrixXd A = targetJacobian() * m_.excitationResponse();
-    const Eigen::VectorXd va = targetVelocities();
+    if (it == 0 || !s_.reuseResponse) {
+      J = targetJacobian();
+      A = J * m_.excitationResponse();
+      ++out.linearisations;
+    }
+    const Eigen::VectorXd va = targetVelocities(J);
     out.linearisationSeconds += since(t);
     t = Clock::now();
     const Eigen::VectorXd a0 = Eigen::Map<const Eigen::VectorXd>(a.data(), ne);
     const Eigen::VectorXd b = vstar - va + A * a0;
-    const Eigen::VectorXd ap = Eigen::Map<const Eigen::VectorXd>(aPrev_.data(), ne);
-    const Eigen::VectorXd an =
-        solvers_->backend.solve(A, b, w, s_.trackingWeight, s_.activationWeight, s_.dampingWeight, h, ap, a0);
+    const QpSolve sol = solvers_->backend.solve(A, b, w, qp, ap, a0);
     out.qpSeconds += since(t);
+    ++out.qpSolves;
+    out.qpIterations += sol.result.iterations;
+    out.qpRelativeKkt =
+        std::max(out.qpRelativeKkt, sol.result.kktResidual / std::max(sol.gradientAtZero, std::numeric_limits<double>::min()));
+    const Eigen::VectorXd& an = sol.result.a;
     const double change = (an - a0).lpNorm<Eigen::Infinity>();
     std::vector<double> next(an.data(), an.data() + ne);
     for (double& v : next) v = std::clamp(v, 0.0, 1.0);  // round-off of the bounds only
@@ -156,6 +189,7 @@ ControllerStep InverseController::step(double h) {
     a = next;
   }
   aPrev_ = a;
+  ++steps_;
   out.time = m_.time();
   out.activations = a;
   const std::vector<Vec3> x1 = targetPositions();

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "fem/embedded_point.h"
+#include "inverse/checkpoint.h"
 #include "src/model/coupled_model.h"
 
 namespace orosim::inverse {
@@ -52,6 +53,12 @@ struct ControllerSettings {
   // activation change halved, up to `maxBacktracks` times.
   double trustRadius = 0.25;
   int maxBacktracks = 4;
+  // Per-exciter factors on wa (one per exciter, in the model's exciter order; empty: all 1).
+  std::vector<double> exciterWeights;
+  // Later iterations of a step reuse the step's first linearisation (H and the target
+  // Jacobian) and update only v(a) from each forward step (a chord iteration): one H per
+  // step instead of one per iteration. false: a fresh H after every forward step.
+  bool reuseResponse = true;
 };
 
 struct ControllerStep {
@@ -64,6 +71,12 @@ struct ControllerStep {
   double forwardSeconds = 0, linearisationSeconds = 0, qpSeconds = 0;
   int factorizations = 0;
   int backtracks = 0;  // forward steps retried with a smaller activation change
+  int linearisations = 0;  // H evaluations this step
+  // The QPs of this step: how many, and the worst first-order optimality of their answers,
+  // the projected gradient (qpKktResidual) relative to the gradient at a = 0 (||c||_inf).
+  int qpSolves = 0;
+  double qpRelativeKkt = 0;
+  int qpIterations = 0;
 };
 
 class InverseController {
@@ -77,16 +90,25 @@ class InverseController {
   const std::vector<Target>& targets() const { return targets_; }
   // Current positions of the targets (m).
   std::vector<Vec3> targetPositions() const;
+  // Velocity Jacobian of the targets (3 per target x model velocities) at the current state.
+  Eigen::MatrixXd targetJacobian() const;
+  const Trajectories& trajectories() const { return traj_; }
+  const ControllerSettings& settings() const { return s_; }
+  // The controller's own history (the previous step's activations, steps taken). With the
+  // model's snapshot this is everything the next step depends on: a run restored from both
+  // (a checkpoint) continues with the same numbers.
+  ControllerState state() const { return {aPrev_, steps_}; }
+  void restoreState(const ControllerState& s);
 
  private:
-  Eigen::MatrixXd targetJacobian() const;  // d v_targets / d v_model (3 per target x numVelocities)
-  Eigen::VectorXd targetVelocities() const;
+  Eigen::VectorXd targetVelocities(const Eigen::MatrixXd& J) const;
 
   model::CoupledModel& m_;
   std::vector<Target> targets_;
   Trajectories traj_;
   ControllerSettings s_;
   std::vector<double> aPrev_;
+  int steps_ = 0;
   struct Solvers;
   std::unique_ptr<Solvers> solvers_;
 };

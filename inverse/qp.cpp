@@ -90,6 +90,13 @@ BoxQp formTrackingQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& b,
       throw InputError("inverse QP: W weight " + std::to_string(i) + " must be finite and >= 0, got " +
                        std::to_string(w[i]));
   requireFinite(aPrev, "a_prev");
+  if (p.activationWeights.size() != 0 && p.activationWeights.size() != n)
+    throw InputError("inverse QP: " + std::to_string(p.activationWeights.size()) + " per-exciter activation weights, expected " +
+                     std::to_string(n) + " (columns of H) or none");
+  for (Eigen::Index i = 0; i < p.activationWeights.size(); ++i)
+    if (!std::isfinite(p.activationWeights[i]) || p.activationWeights[i] < 0)
+      throw InputError("inverse QP: per-exciter activation weight " + std::to_string(i) + " must be finite and >= 0, got " +
+                       std::to_string(p.activationWeights[i]));
 
   // A = W H and W b, formed once.
   Eigen::MatrixXd A;
@@ -115,7 +122,10 @@ BoxQp formTrackingQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& b,
   }
   const double rate = p.wd > 0 ? p.wd / (p.h * p.h) : 0.0;
   qp.Q.triangularView<Eigen::Lower>() *= wm;
-  qp.Q.diagonal().array() += p.wa + rate;
+  if (p.activationWeights.size() == n)
+    qp.Q.diagonal().array() += p.wa * p.activationWeights.array() + rate;
+  else
+    qp.Q.diagonal().array() += p.wa + rate;
   qp.Q.triangularView<Eigen::StrictlyUpper>() = qp.Q.transpose().triangularView<Eigen::StrictlyUpper>();
 
   qp.c.noalias() = -wm * (A.transpose() * wb);

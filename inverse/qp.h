@@ -43,6 +43,9 @@ enum class TrackingNormalisation {
 struct TrackingQpParams {
   double wm = 1.0;   // tracking weight
   double wa = 0.0;   // activation magnitude weight
+  // Per-exciter factors on wa (the seeds' a' Wa a, Wa = wa diag(activationWeights)); empty:
+  // all 1. Each must be finite and >= 0.
+  Eigen::VectorXd activationWeights;
   double wd = 0.0;   // activation rate weight (times seconds^2 when h is in seconds)
   double h = 0.0;    // step size; must be > 0 when wd > 0
   double lower = 0.0, upper = 1.0;  // the box on every activation
@@ -50,7 +53,8 @@ struct TrackingQpParams {
 };
 
 // Forms the BoxQp of f(a) above. w holds the diagonal of W (size m), or is empty for W = I.
-// aPrev has size n (it may be empty when wd == 0). Q = wm_eff A'A + (wa + wd/h^2) I and
+// aPrev has size n (it may be empty when wd == 0). Q = wm_eff A'A + wa diag(r) + (wd/h^2) I
+// (r: activationWeights, or all 1) and
 // c = -wm_eff A'(W b) - (wd/h^2) aPrev with A = W H formed once (one symmetric rank-k
 // update, no m x m intermediate). Throws InputError naming the wrong argument.
 BoxQp formTrackingQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& b,

@@ -6,13 +6,8 @@
 
 namespace orosim::inverse {
 
-Eigen::VectorXd QpBackend::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, const Eigen::VectorXd& w, double wm,
-                                 double wa, double wd, double h, const Eigen::VectorXd& aPrev, const Eigen::VectorXd& a0) {
-  TrackingQpParams p;
-  p.wm = wm;
-  p.wa = wa;
-  p.wd = wd;
-  p.h = h;
+QpSolve QpBackend::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, const Eigen::VectorXd& w, TrackingQpParams p,
+                         const Eigen::VectorXd& aPrev, const Eigen::VectorXd& a0) {
   p.normalisation = TrackingNormalisation::ResponseNorm;
   BoxQp qp = formTrackingQp(H, b, w, aPrev, p);
   if (trustRadius > 0)  // the linear model is trusted only this far from where it was taken
@@ -20,12 +15,16 @@ Eigen::VectorXd QpBackend::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd
       qp.lower[i] = std::max(qp.lower[i], a0[i] - trustRadius);
       qp.upper[i] = std::min(qp.upper[i], a0[i] + trustRadius);
     }
+  QpSolve out;
+  out.gradientAtZero = qp.c.lpNorm<Eigen::Infinity>();
   if (solver == QpSolver::BoxQp) {
     if (!boxqp) boxqp = std::make_unique<ProjectedNewtonQpSolver>();
-    return boxqp->solve(qp, a0).a;
+    out.result = boxqp->solve(qp, a0);
+  } else {
+    if (!ipopt) ipopt = std::make_unique<IpoptQpSolver>();
+    out.result = ipopt->solve(qp, a0);
   }
-  if (!ipopt) ipopt = std::make_unique<IpoptQpSolver>();
-  return ipopt->solve(qp, a0).a;
+  return out;
 }
 
 }  // namespace orosim::inverse

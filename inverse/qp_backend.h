@@ -12,14 +12,20 @@ namespace orosim::inverse {
 
 enum class QpSolver;
 
+struct QpSolve {
+  QpResult result;
+  double gradientAtZero = 0;  // ||Q 0 + c||_inf = ||c||_inf: the scale of the projected gradient
+};
+
 struct QpBackend {
   QpSolver solver;
   std::unique_ptr<IpoptQpSolver> ipopt;
   std::unique_ptr<ProjectedNewtonQpSolver> boxqp;
   double trustRadius = 0;  // > 0: each activation moves at most this far from a0 per solve
-  // H: target-velocity response (m x n); b: velocity to supply; w: per-row weights.
-  Eigen::VectorXd solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, const Eigen::VectorXd& w, double wm,
-                        double wa, double wd, double h, const Eigen::VectorXd& aPrev, const Eigen::VectorXd& a0);
+  // H: target-velocity response (m x n); b: velocity to supply; w: per-row weights; p: the
+  // weights (normalisation is set here: ResponseNorm).
+  QpSolve solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, const Eigen::VectorXd& w, TrackingQpParams p,
+                const Eigen::VectorXd& aPrev, const Eigen::VectorXd& a0);
 };
 
 }  // namespace orosim::inverse

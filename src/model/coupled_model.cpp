@@ -173,6 +173,7 @@ CoupledModel::Snapshot CoupledModel::snapshot() const {
   s.bodies = coupling_->saveState();
   s.activations = activations_;
   s.cache = solver_->cache();
+  s.couplingMultipliers = solver_->couplingMultipliers();
   for (int i = 0; i < state_.getNZ(); ++i) s.auxiliary.push_back(state_.getZ()[i]);
   return s;
 }
@@ -184,6 +185,7 @@ void CoupledModel::restore(const Snapshot& s) {
   coupling_->restoreState(s.bodies);
   setActivations(s.activations);
   solver_->setCache(s.cache);
+  solver_->setCouplingMultipliers(s.couplingMultipliers);
   for (int i = 0; i < state_.getNZ() && i < static_cast<int>(s.auxiliary.size()); ++i) state_.updZ()[i] = s.auxiliary[i];
 }
 

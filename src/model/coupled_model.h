@@ -87,6 +87,7 @@ class CoupledModel {
     double t = 0;
     std::vector<double> pressure, bodies, activations, auxiliary;  // auxiliary: Simbody's z
     fem::FeSolver::Cache cache;
+    fem::Vector couplingMultipliers;  // the FE solver's coupling multipliers (the next step's start)
   };
   Snapshot snapshot() const;
   void restore(const Snapshot& s);

@@ -18,5 +18,6 @@ Command addAcousticsCommand(CLI::App& app);
 Command addInverseCommand(CLI::App& app);
 Command addPhantomCommand(CLI::App& app);
 Command addMotionCommand(CLI::App& app);
+Command addRegisterCommand(CLI::App& app);
 
 }  // namespace orosim::cli

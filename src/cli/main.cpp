@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
       orosim::cli::addInverseCommand(app),
       orosim::cli::addPhantomCommand(app),
       orosim::cli::addMotionCommand(app),
+      orosim::cli::addRegisterCommand(app),
   };
   try {
     app.parse(argc, argv);

@@ -25,6 +25,9 @@ MeshLocator::MeshLocator(const core::VolumeMesh& mesh, const std::vector<Vec3>& 
   for (int e = 0; e < ne; ++e) {
     Eigen::AlignedBox3d b;
     for (int a = 0; a < mesh.cells[e].size(); ++a) b.extend(nodes[mesh.cells[e].v[a]]);
+    // Slightly grown: a hex face may bulge past its corners' box only by round-off here
+    // (trilinear faces stay in the corners' convex hull).
+    boxes_.push_back(Eigen::AlignedBox3d(b.min() - Vec3::Constant(1e-6), b.max() + Vec3::Constant(1e-6)));
     Eigen::Vector3i lo, hi;
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::clamp(static_cast<int>((b.min()[a] - box_.min()[a]) / cell_[a]), 0, n_[a] - 1);
@@ -41,6 +44,7 @@ std::optional<core::MaterialPoint> MeshLocator::locate(const Vec3& x) const {
   Eigen::Vector3i c;
   for (int a = 0; a < 3; ++a) c[a] = std::clamp(static_cast<int>((x[a] - box_.min()[a]) / cell_[a]), 0, n_[a] - 1);
   for (int e : buckets_[(std::size_t(c[2]) * n_[1] + c[1]) * n_[0] + c[0]]) {
+    if (!boxes_[e].contains(x)) continue;
     Vec3 xi;
     if (core::mapToNatural(deformed_, e, x, xi) && core::insideReference(mesh_.cells[e].type, xi, 1e-9)) return core::MaterialPoint{e, xi};
   }

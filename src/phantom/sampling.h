@@ -28,6 +28,7 @@ class MeshLocator {
   Eigen::Vector3i n_;
   core::Vec3 cell_;
   std::vector<std::vector<int>> buckets_;
+  std::vector<Eigen::AlignedBox3d> boxes_;  // per element (deformed), a cheap test before Newton
 };
 
 // A grid of voxel centres over `box` (mm) with the given spacing per axis: dims rounded up,

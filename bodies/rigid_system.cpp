@@ -1,5 +1,6 @@
 #include "bodies/rigid_system.h"
 
+#include "bodies/curved_eminence.h"
 #include "src/core/error.h"
 
 namespace orosim::bodies {
@@ -37,9 +38,21 @@ RigidSystem::RigidSystem(const core::ModelSpec& spec)
       continue;
     }
     if (j.type != "tmj") throw InputError("model: joint '" + j.name + "': unsupported type '" + j.type + "'");
-    if (j.surface != "plane")
-      throw InputError("model: joint '" + j.name + "': the curved TMJ surface is not implemented (use \"plane\")");
     const UnitVec3 n(toSimTK(j.eminenceNormal));
+    if (j.surface == "curved") {
+      if (j.unilateral)
+        throw InputError("model: joint '" + j.name + "': a unilateral TMJ needs surface \"plane\" (the curved eminence is bilateral)");
+      if (j.parent != "ground" && body(j.parent).getMobilizedBodyIndex() != GroundIndex)
+        throw InputError("model: joint '" + j.name + "': a curved eminence must be on ground or a fixed body");
+      // Cylinder axis: lateral (world y made perpendicular to the normal); centre on the
+      // inner side, so that the path has the plane's slope at rest and steepens forward.
+      const Vec3 y(0, 1, 0);
+      const UnitVec3 axis(y - (~y * n) * Vec3(n));
+      const Vec3 centre = toSimTK(j.condyle) - j.eminenceRadius * Vec3(n);
+      joints_.push_back(Constraint::Custom(
+          new CurvedEminence(matter, matter.Ground(), body(j.body), stationOf(j.body, j.condyle), centre, axis, j.eminenceRadius)));
+      continue;
+    }
     if (j.unilateral) {
       // The condyle may drop away from the eminence (below its plane) but not rise into it.
       walls_.push_back(std::make_unique<UnilateralPlane>(forces, body(j.parent), stationOf(j.parent, j.condyle), UnitVec3(-n),

@@ -40,7 +40,7 @@ FeModel::FeModel(core::VolumeMesh restMesh, std::unique_ptr<Material> matrix, st
     if (c.type == core::CellType::Tet10)
       throw InputError("FE model: tet10 elements are not supported by the FE solver (use tet4, hex8, wedge6, pyramid5)");
   mesh_.validate("FE model mesh");
-  kappa_ = settings_.bulkModulus > 0 ? settings_.bulkModulus : 100.0 * matrix_->shearModulus();
+  kappa_ = kappa0_ = settings_.bulkModulus > 0 ? settings_.bulkModulus : 100.0 * matrix_->shearModulus();
   if (settings_.incompressibility == Incompressibility::None && settings_.integration == Integration::SelectiveReduced &&
       !(matrix_->bulkModulus() > 0))
     throw InputError("FE model: selective-reduced integration needs a material with a bulk modulus");
@@ -226,10 +226,7 @@ double FeModel::elementForce(int e, const Vector& x, Eigen::Matrix<double, 3 * N
   if (Ke) Ke->setZero();
   const Incompressibility inc = settings_.incompressibility;
   const bool split = inc != Incompressibility::None || settings_.integration == Integration::SelectiveReduced;
-  // Activation stiffening of the matrix: 1 + k max(a) over this element's bundles.
-  double amax = 0;
-  for (const auto& [b, k] : elementBundles_[e]) amax = std::max(amax, bundles_[b].activation);
-  const double stiff = fibre_ ? 1.0 + fibre_->stiffening() * amax : 1.0;
+  const double stiff = stiffeningFactor(e);
   double energy = 0;
   MaterialResult r;
   // Material stiffness sum_q w0 B_q' D_q B_q as one product of the stacked B_q (6 rows a
@@ -305,6 +302,22 @@ double FeModel::elementForce(int e, const Vector& x, Eigen::Matrix<double, 3 * N
   return energy;
 }
 
+double FeModel::stiffeningFactor(int e) const {
+  // Activation stiffening of the matrix: 1 + k max(a) over this element's bundles.
+  double amax = 0;
+  for (const auto& [b, k] : elementBundles_[e]) amax = std::max(amax, bundles_[b].activation);
+  return fibre_ ? 1.0 + fibre_->stiffening() * amax : 1.0;
+}
+
+void FeModel::scatterAdd(int e, const double* Ke, int M, SparseMatrix* K) const {
+  // Ke is column-major M x M; scatter_ runs over (a, i, b, j): row-major over the element
+  // matrix (the element matrices here are symmetric, but keep the orientation exact).
+  double* val = K->valuePtr();
+  const int* sc = scatter_[e].data();
+  for (int r = 0; r < M; ++r)
+    for (int cc = 0; cc < M; ++cc) val[*sc++] += Ke[r + cc * M];
+}
+
 template <int N>
 double FeModel::assembleType(int e, const Vector& x, Vector* f, SparseMatrix* K) const {
   Eigen::Matrix<double, 3 * N, 1> fe;
@@ -313,14 +326,72 @@ double FeModel::assembleType(int e, const Vector& x, Vector* f, SparseMatrix* K)
   const core::Cell& c = mesh_.cells[e];
   if (f)
     for (int a = 0; a < N; ++a) f->segment<3>(3 * c.v[a]) += fe.template segment<3>(3 * a);
-  if (K) {
-    double* val = K->valuePtr();
-    const int* sc = scatter_[e].data();
-    // scatter_ runs over (a, i, b, j): row-major over the element matrix.
-    for (int r = 0; r < 3 * N; ++r)
-      for (int cc = 0; cc < 3 * N; ++cc) val[*sc++] += Ke(r, cc);
-  }
+  if (K) scatterAdd(e, Ke.data(), 3 * N, K);
   return energy;
+}
+
+template <int N>
+void FeModel::elementViscous(int e, const Vector& x, Eigen::Matrix<double, 3 * N, 3 * N>& Ce) const {
+  // Block (a, b) of the deviatoric part at a point with spatial gradients g and weight w:
+  // w mu [(g_a . g_b) I + g_b g_a^T - 2/3 g_a g_b^T], from 2 mu dev(d) : d, d = sym grad v.
+  // Volumetric part: kappa (div v)^2 at each point (compressible, fully integrated), or
+  // kappa (dv . v)^2 / v_e on the element-mean divergence where the element's elastic
+  // volumetric term is on the mean dilatation.
+  constexpr int M = 3 * N;
+  const core::Cell& c = mesh_.cells[e];
+  Ce.setZero();
+  const Incompressibility inc = settings_.incompressibility;
+  const bool split = inc != Incompressibility::None || settings_.integration == Integration::SelectiveReduced;
+  const double stiff = stiffeningFactor(e);
+  const double mu = matrix_->shearModulus() * stiff;
+  // The nominal penalty: a step may raise kappa_ for its augmented-Lagrangian iterations.
+  const double kappa = inc == Incompressibility::None ? matrix_->bulkModulus() * stiff : kappa0_;
+  Eigen::Matrix<double, N, 3> xe;
+  for (int a = 0; a < N; ++a) xe.row(a) = x.segment<3>(3 * c.v[a]).transpose();
+  Eigen::Matrix<double, N, N> GG = Eigen::Matrix<double, N, N>::Zero();  // sum w mu g_a . g_b
+  Eigen::Matrix<double, M, 1> dv = Eigen::Matrix<double, M, 1>::Zero();
+  double v = 0;
+  for (const QP& q : qp_[e]) {
+    const auto dN = q.dNdX.template topRows<N>();
+    double J;
+    const Eigen::Matrix3d F = checkedGradient<N>(e, xe, dN, J);
+    const Eigen::Matrix<double, N, 3> g = dN * F.inverse();
+    const double w = q.w0 * J;
+    GG.noalias() += (w * mu) * g * g.transpose();
+    Eigen::Matrix<double, M, 1> gflat;
+    for (int a = 0; a < N; ++a) gflat.template segment<3>(3 * a) = g.row(a).transpose();
+    // g_b g_a^T - 2/3 g_a g_b^T: block (a, b) = outer products of the flattened gradients.
+    const Eigen::Matrix<double, M, M> outer = gflat * gflat.transpose();  // block (a,b) = g_a g_b^T
+    for (int a = 0; a < N; ++a)
+      for (int b = 0; b < N; ++b)
+        Ce.template block<3, 3>(3 * a, 3 * b).noalias() +=
+            (w * mu) * (outer.template block<3, 3>(3 * b, 3 * a) - (2.0 / 3.0) * outer.template block<3, 3>(3 * a, 3 * b));
+    if (split) {
+      dv += w * gflat;
+      v += w;
+    } else {
+      Ce.noalias() += (w * kappa) * outer;
+    }
+  }
+  for (int a = 0; a < N; ++a)
+    for (int b = 0; b < N; ++b)
+      for (int i = 0; i < 3; ++i) Ce(3 * a + i, 3 * b + i) += GG(a, b);
+  if (split) Ce.noalias() += (kappa / v) * dv * dv.transpose();
+}
+
+void FeModel::assembleViscous(const Vector& x, SparseMatrix* C) const {
+  if (x.size() != numDofs()) throw InputError("FE model: position vector of size " + std::to_string(x.size()) + ", expected " + std::to_string(numDofs()));
+  if (C->nonZeros() != pattern_.nonZeros() || C->rows() != numDofs()) *C = pattern_;
+  std::fill(C->valuePtr(), C->valuePtr() + C->nonZeros(), 0.0);
+  for (int e = 0; e < static_cast<int>(mesh_.cells.size()); ++e) {
+    switch (mesh_.cells[e].size()) {
+      case 8: { Eigen::Matrix<double, 24, 24> Ce; elementViscous<8>(e, x, Ce); scatterAdd(e, Ce.data(), 24, C); break; }
+      case 4: { Eigen::Matrix<double, 12, 12> Ce; elementViscous<4>(e, x, Ce); scatterAdd(e, Ce.data(), 12, C); break; }
+      case 6: { Eigen::Matrix<double, 18, 18> Ce; elementViscous<6>(e, x, Ce); scatterAdd(e, Ce.data(), 18, C); break; }
+      case 5: { Eigen::Matrix<double, 15, 15> Ce; elementViscous<5>(e, x, Ce); scatterAdd(e, Ce.data(), 15, C); break; }
+      default: throw InputError("FE model: unsupported element size " + std::to_string(mesh_.cells[e].size()));
+    }
+  }
 }
 
 double FeModel::assemble(const Vector& x, Vector* f, SparseMatrix* K) const {

@@ -37,7 +37,10 @@ struct FeSettings {
   double bulkModulus = 0.0;      // Soft: K; Hard: the penalty K (0 -> 100 x shear modulus)
   double volumeTolerance = 1e-3; // Hard: accepted max |Jbar - 1| (0.1 % per element)
   double massDamping = 0.0;      // Rayleigh alpha, 1/s
-  double stiffnessDamping = 0.0; // Rayleigh beta, s
+  // "Stiffness" damping beta, s: a Kelvin-Voigt viscous stress with viscosities beta times
+  // the small-strain moduli (FeModel::assembleViscous), i.e. beta K at rest, dissipative and
+  // objective at any deformation and activation.
+  double stiffnessDamping = 0.0;
   Vec3 gravity = Vec3::Zero();   // m/s^2
 };
 
@@ -78,6 +81,15 @@ class FeModel {
   // positions x (3N), written into `f` and (when non-null) `K`, which has the fixed pattern
   // pattern(). Returns the stored energy. Throws InvertedElement.
   double assemble(const Vector& x, Vector* f, SparseMatrix* K) const;
+  // Viscous matrix C(x) of the stiffness damping: the damping force is beta C(x_n) v, with
+  // v^T C v = integral over the current element of 2 mu |dev sym grad v|^2 + kappa (div v)^2
+  // (the divergence on the element mean where the elastic volumetric term is). mu is the
+  // matrix material's small-strain shear modulus times its activation stiffening, kappa the
+  // volumetric modulus the element uses. At rest C equals the elastic tangent K of the
+  // matrix material; unlike K(x) it is positive semi-definite for every x (so the damping
+  // never adds energy, also when active fibre stress makes K indefinite) and vanishes for
+  // rigid velocities. Same pattern as pattern().
+  void assembleViscous(const Vector& x, SparseMatrix* C) const;
   // Element volume ratios Jbar = v / V at x, and the total volume (m^3).
   std::vector<double> volumeRatios(const Vector& x) const;
   double volume(const Vector& x) const;
@@ -114,6 +126,10 @@ class FeModel {
   void volumeTerm(int e, const Vector& x, double& v, Eigen::Matrix<double, 3 * N, 1>& dv,
                   Eigen::Matrix<double, 3 * N, 3 * N>* d2v) const;
   template <int N>
+  void elementViscous(int e, const Vector& x, Eigen::Matrix<double, 3 * N, 3 * N>& Ce) const;
+  double stiffeningFactor(int e) const;  // 1 + k max(a) over the element's bundles
+  void scatterAdd(int e, const double* Ke, int M, SparseMatrix* K) const;
+  template <int N>
   double assembleType(int e, const Vector& x, Vector* f, SparseMatrix* K) const;
   double elementVolume(int e, const Vector& x) const;
 
@@ -122,6 +138,7 @@ class FeModel {
   std::unique_ptr<FibreMaterial> fibre_;
   FeSettings settings_;
   double kappa_ = 0;
+  double kappa0_ = 0;  // the penalty set at construction (the viscous matrix's volumetric modulus)
   double extraTangent_ = 0;
   std::vector<std::vector<QP>> qp_;
   std::vector<double> restVolume_;

@@ -115,8 +115,9 @@ void FeSolver::reduce(const SparseMatrix& A) {
 
 Vector FeSolver::residual(double h, Kind kind, const Vector& x, const Vector& xn, const Vector& vn, const Vector& Fn,
                           const Vector& f, const SparseMatrix& K) const {
-  // K here is the damping stiffness: Rayleigh damping C = alpha M + beta K(x_n), with the
-  // tangent frozen at the start of the step so that the Newton Jacobian is exact.
+  // K here is the damping matrix: C = alpha M + beta D(x_n), D the viscous matrix of
+  // FeModel::assembleViscous, frozen at the start of the step so that the Newton Jacobian is
+  // exact.
   const FeSettings& s = model_.settings();
   const SparseMatrix& M = model_.massMatrix();
   const Vector fg = model_.gravityForce() + fext_;
@@ -137,10 +138,10 @@ Vector FeSolver::drivenPart(const Vector& full) const {
 }
 
 void FeSolver::formStepMatrix(const SparseMatrix& K, double cm, double ck, double cd, SparseMatrix& A) {
-  // A = cm M + ck K + cd K(x_n) on the model's pattern (K(x_n) absent before a step).
+  // A = cm M + ck K + cd D(x_n) on the model's pattern (D(x_n) absent before a step).
   const double* kv = K.valuePtr();
   const double* mv = model_.massMatrix().valuePtr();
-  const double* dv = Kn_.nonZeros() == A.nonZeros() ? Kn_.valuePtr() : nullptr;
+  const double* dv = Dn_.nonZeros() == A.nonZeros() ? Dn_.valuePtr() : nullptr;
   double* av = A.valuePtr();
   for (int k = 0; k < A.nonZeros(); ++k) av[k] = cm * mv[k] + ck * kv[k] + (dv ? cd * dv[k] : 0.0);
   lastCm_ = cm, lastCk_ = ck, lastCd_ = cd;
@@ -338,7 +339,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       moveTo(alpha);
       continue;
     }
-    const Vector R = residual(h, kind, x, xn, vn, Fn, f, Kn_);
+    const Vector R = residual(h, kind, x, xn, vn, Fn, f, Dn_);
     Rf = freePart(R);
     double rn2 = Rf.squaredNorm();
     double phiErr = 0;
@@ -490,10 +491,28 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
       model_.assemble(xn, &f, &Kn_);
       for (ForceTerm* t : terms_) t->add(xn, f, &Kn_);
     }
+    if (fs.stiffnessDamping != 0) {
+      // D(x_n) with the activations of the state at t_n (those of the step that ended there,
+      // as K(x_n) above), so that the step's response to new activations is exactly what the
+      // linearisation (one back-solve per exciter) gives. Kept while steps restart from x_n.
+      if (DnX_.size() == xn.size() && DnX_ == xn && Dn_.nonZeros() == model_.pattern().nonZeros()) {
+        // the same start as the last step attempt
+      } else if (lastDX_.size() == xn.size() && lastDX_ == xn && lastD_.nonZeros() == model_.pattern().nonZeros()) {
+        Dn_ = lastD_;
+      } else {
+        model_.assembleViscous(xn, &Dn_);
+      }
+      DnX_ = xn;
+    } else {
+      if (Dn_.nonZeros() != model_.pattern().nonZeros()) Dn_ = model_.pattern();
+      std::fill(Dn_.valuePtr(), Dn_.valuePtr() + Dn_.nonZeros(), 0.0);
+    }
     if (kind == Kind::Trap)
-      Fn = model_.gravityForce() + fext_ - f - fs.massDamping * (model_.massMatrix() * vn) - fs.stiffnessDamping * (Kn_ * vn);
+      Fn = model_.gravityForce() + fext_ - f - fs.massDamping * (model_.massMatrix() * vn) - fs.stiffnessDamping * (Dn_ * vn);
   } else {
     std::fill(Kn_.valuePtr(), Kn_.valuePtr() + Kn_.nonZeros(), 0.0);
+    if (Dn_.nonZeros() != model_.pattern().nonZeros()) Dn_ = model_.pattern();
+    std::fill(Dn_.valuePtr(), Dn_.valuePtr() + Dn_.nonZeros(), 0.0);
   }
   SolveStats total;
   const bool hard = model_.settings().incompressibility == Incompressibility::Hard;
@@ -557,6 +576,10 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
   }
   x_ = x;
   t_ += h;
+  if (kind != Kind::Static && fs.stiffnessDamping != 0) {
+    model_.assembleViscous(x_, &lastD_);  // the next step's D(x_n), with this step's activations
+    lastDX_ = x_;
+  }
   return total;
 }
 

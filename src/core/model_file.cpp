@@ -282,6 +282,9 @@ ModelSpec parseModelJson(const std::string& text, const std::string& src) {
       if (std::abs(s.eminenceNormal.norm() - 1) > 1e-6) o.fail("eminence_normal", "expected a unit vector");
       s.eminenceAngleDeg = o.num("eminence_angle_deg", 40);
       s.surface = o.oneOf("surface", "plane", {"plane", "curved"});
+      s.eminenceRadius = o.num("eminence_radius", 0.02);
+      if (!(s.eminenceRadius > 0) || !std::isfinite(s.eminenceRadius))
+        o.fail("eminence_radius", "expected a positive radius in m");
       s.unilateral = o.boolean("unilateral", false);
     } else {
       s.normal = o.vec3("normal");
@@ -455,6 +458,7 @@ std::string modelToJson(const ModelSpec& m) {
       js["eminence_normal"] = vec(s.eminenceNormal);
       js["eminence_angle_deg"] = s.eminenceAngleDeg;
       js["surface"] = s.surface;
+      if (s.surface == "curved") js["eminence_radius"] = s.eminenceRadius;
       js["unilateral"] = s.unilateral;
     } else {
       js["normal"] = vec(s.normal);

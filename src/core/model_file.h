@@ -75,7 +75,8 @@ struct JointSpec {
   Vec3 condyle = Vec3::Zero();          // condyle point, world, rest posture
   Vec3 eminenceNormal = Vec3::UnitZ();  // unit normal of the inclined eminence plane
   double eminenceAngleDeg = 40;         // inclination to the occlusal plane
-  std::string surface = "plane";        // plane or curved
+  std::string surface = "plane";        // plane or curved (bodies/curved_eminence.h)
+  double eminenceRadius = 0.02;         // m, curved: radius of the condylar path at rest
   bool unilateral = false;
   std::vector<Vec3> points;             // bite: contact points, world, rest posture
   Vec3 normal = -Vec3::UnitZ();         // bite: unit normal towards the allowed side

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "src/template/generator.h"
 
 #include <filesystem>
@@ -158,8 +159,14 @@ Template generateTemplate(const TemplateParams& p) {
     e.targets = isBilateral(g) ? std::vector<std::string>{g + "_L", g + "_R"} : std::vector<std::string>{g};
     M.exciters.push_back(e);
   }
-  for (const PeckRow& r : peckTable())
-    if (r.defaultOn) M.exciters.push_back({r.name, {std::string(r.name) + "_L", std::string(r.name) + "_R"}});
+  for (const PeckRow& r : peckTable()) {
+    if (!r.defaultOn) continue;
+    const std::string ex = r.exciter ? r.exciter : r.name;
+    auto it = std::find_if(M.exciters.begin(), M.exciters.end(), [&](const core::ExciterSpec& e) { return e.name == ex; });
+    if (it == M.exciters.end()) it = M.exciters.insert(M.exciters.end(), core::ExciterSpec{ex, {}});
+    it->targets.push_back(std::string(r.name) + "_L");
+    it->targets.push_back(std::string(r.name) + "_R");
+  }
 
   M.attachments = {{"tongue_mandible", "tongue", "attach_mandible", "mandible"},
                    {"tongue_hyoid", "tongue", "attach_hyoid", "hyoid"}};

@@ -21,6 +21,14 @@ const std::vector<PeckRow>& peckTable() {
       {"SH", 15.6, 35.1, 45.1, 0.0, "ground", {-84, 33, -14}, "hyoid", {-48, 13, -55}, true},
       {"AM", 35.4, 35.1, 45.1, 0.0, "mandible", {-25, 28, -26}, "hyoid", {-43, 6, -56}, false},
       {"PM", 35.4, 35.1, 45.1, 0.0, "mandible", {-55, 38, -22}, "hyoid", {-46, 12, -56}, false},
+      // Infrahyoid strap muscles, one exciter IH: they hold the hyoid down against the
+      // suprahyoids (without them the digastric lifts the hyoid instead of opening the jaw).
+      // The larynx and sternum are not modelled, so their origins are fixed points. Maximum
+      // forces: physiological cross-sections of about 0.5, 0.3 and 0.25 cm^2 (van Eijden et
+      // al. 1997) at 40 N/cm^2; Peck's length ratio of the other hyoid muscles.
+      {"STH", 20.0, 35.1, 45.1, 0.0, "ground", {-38, 12, -135}, "hyoid", {-45, 6, -61}, true, "IH"},   // sternohyoid: manubrium
+      {"TH", 12.0, 35.1, 45.1, 0.0, "ground", {-50, 16, -84}, "hyoid", {-60, 16, -57}, true, "IH"},    // thyrohyoid: thyroid lamina
+      {"OH", 10.0, 35.1, 45.1, 0.0, "ground", {-66, 45, -120}, "hyoid", {-47, 10, -60}, true, "IH"},   // omohyoid: intermediate tendon
   };
   return t;
 }

@@ -20,6 +20,7 @@ struct PeckRow {
   const char* insertionBody;
   Vec3 insertion;
   bool defaultOn;             // AM/PM are off while the FE mylohyoid is present
+  const char* exciter = nullptr;  // the exciter driving it (nullptr: its own name)
 };
 
 const std::vector<PeckRow>& peckTable();

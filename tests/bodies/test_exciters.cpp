@@ -18,7 +18,7 @@ TEST(Exciters, TemplateExcitersDriveBundlesAndMusclesOnBothSides) {
   auto muscles = muscles::addModelMuscles(rs, t.model);
   SimTK::State s = rs.system.realizeTopology();
   const muscles::ExciterSet ex(t.model, tongue.get(), muscles);
-  ASSERT_EQ(ex.size(), 26u);
+  ASSERT_EQ(ex.size(), 27u);  // 15 tongue + 11 jaw/hyoid + IH (infrahyoids)
   std::vector<double> a(ex.size(), 0.0);
   a[ex.index("GGP")] = 0.4;
   a[ex.index("AT")] = 0.7;
@@ -30,10 +30,10 @@ TEST(Exciters, TemplateExcitersDriveBundlesAndMusclesOnBothSides) {
   for (const auto& m : muscles)
     if (m->params().name.rfind("AT_", 0) == 0) atOn += m->getActivation(s) == 0.7;
   EXPECT_EQ(atOn, 2);
-  // Split: 15 tongue groups of which 14 bilateral + SL, 11 bilateral jaw muscles.
+  // Split: 15 tongue groups of which 14 bilateral + SL, 12 bilateral jaw/hyoid exciters.
   const core::ModelSpec split = muscles::ExciterSet::splitBilateral(t.model);
   const muscles::ExciterSet ex2(split, tongue.get(), muscles);
-  EXPECT_EQ(ex2.size(), 14u * 2 + 1 + 11 * 2);
+  EXPECT_EQ(ex2.size(), 14u * 2 + 1 + 12 * 2);
   std::vector<double> b(ex2.size(), 0.0);
   b[ex2.index("GGP_L")] = 0.3;
   ex2.apply(b, tongue.get(), &s, muscles);

@@ -49,7 +49,7 @@ TEST(Cli, TemplateThenInspectJson) {
   const auto j = nlohmann::json::parse(i.out);
   EXPECT_EQ(j["components"]["tongue"]["element_types"]["hex8"].get<int>(), 720);
   EXPECT_EQ(j["components"]["tongue"]["quality"]["inverted"].get<int>(), 0);
-  EXPECT_EQ(j["exciters"].size(), 26u);
+  EXPECT_EQ(j["exciters"].size(), 27u);
   EXPECT_NEAR(j["bodies"]["mandible"]["mass_kg"].get<double>(), 0.2, 1e-15);
   // A mesh file on its own: the tongue's VTU declares mm.
   const Result m = run("inspect --json " + (dir / "tongue.vtu").string());

@@ -3,7 +3,10 @@
 // the analytic Mooney-Rivlin stress; hard incompressibility holding element volumes.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 
 #include "fem/embedded_point.h"
 #include "fem_test_util.h"
@@ -285,4 +288,71 @@ TEST(FeCoupling, ReactionDerivativesFromTheStepMatrixMatchFiniteDifferences) {
   const Vector r1 = solver.reactionForces();
   const Vector drFd = (r1 - r0) / h;
   EXPECT_LT((dr - drFd).norm() / dr.norm(), 1e-5) << "probe DOF " << probe << " (" << pc << ")";
+}
+
+// The stiffness-damping matrix D(x) (FeModel::assembleViscous): at rest it equals the elastic
+// tangent K of the matrix material (the Rayleigh beta K it replaces); at a deformed, strongly
+// activated state, where K has negative eigenvalues (active fibre stress), D stays positive
+// semi-definite; it gives no force for rigid velocities; and it is objective (rotating the
+// configuration by R gives R D R^T).
+TEST(FeViscousDamping, EqualsTheRestTangentStaysSemiDefiniteIgnoresRigidMotionAndIsObjective) {
+  for (CellType t : {CellType::Hex8, CellType::Tet4, CellType::Wedge6, CellType::Pyramid5})
+    for (const Case& c : cases()) {
+      if (std::string(c.name).rfind("linear", 0) == 0) continue;  // small-strain material: no objectivity
+      FeSettings s;
+      s.incompressibility = c.inc;
+      s.integration = c.integ;
+      s.bulkModulus = 30000.0;
+      core::VolumeMesh mesh = block(2, 1, 1, Vec3(0.02, 0.012, 0.009), t);
+      mesh.nodes[0] += Vec3(0.001, -0.0005, 0.0007);
+      FeModel m(mesh, c.material(), std::make_unique<BlemkerMuscle>(), s);
+      FeBundle b;
+      b.name = "fibres";
+      for (int e = 0; e < static_cast<int>(mesh.cells.size()); ++e) {
+        b.elements.push_back(e);
+        b.fibres.push_back(Vec3(1, 0.3, 0.2).normalized());
+      }
+      m.addBundle(b);
+      const std::string what = std::string(core::cellTypeName(t)) + " " + c.name;
+      // 1. At rest: D = K of the matrix material (a model without fibres: the Blemker passive
+      // fibre tangent jumps at stretch 1, where round-off decides the side).
+      const FeModel plain(mesh, c.material(), nullptr, s);
+      const Vector x0 = m.restPositions();
+      SparseMatrix K, D;
+      Vector f;
+      plain.assemble(x0, &f, &K);
+      plain.assembleViscous(x0, &D);
+      const Eigen::MatrixXd Kd(K), Dd(D);
+      EXPECT_LT((Dd - Kd).norm(), 1e-10 * Kd.norm()) << what;
+      // 2. Deformed and strongly active: K indefinite (checked), D semi-definite.
+      m.setActivation(0, 1.0);
+      const Vector x = randomConfiguration(m, 1.5e-3, 11);
+      m.assemble(x, &f, &K);
+      m.assembleViscous(x, &D);
+      const Eigen::MatrixXd Dx(D);
+      EXPECT_LT((Dx - Dx.transpose()).norm(), 1e-12 * Dx.norm()) << what;
+      const Eigen::MatrixXd Kx(K);
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ed(Dx), ek(Kx);
+      if (t == CellType::Hex8) EXPECT_LT(ek.eigenvalues().minCoeff(), 0.0) << what << ": the case should make K indefinite";
+      EXPECT_GT(ed.eigenvalues().minCoeff(), -1e-10 * ed.eigenvalues().maxCoeff()) << what;
+      // 3. Rigid velocities (translation + rotation about a point) give no damping force.
+      const Vec3 w(0.3, -1.1, 0.7), u(0.02, 0.05, -0.01), p(0.004, 0.002, 0.001);
+      Vector vr(m.numDofs());
+      for (int n = 0; n < m.numNodes(); ++n) vr.segment<3>(3 * n) = u + w.cross(Vec3(x.segment<3>(3 * n)) - p);
+      EXPECT_LT((Dx * vr).norm(), 1e-10 * Dx.norm() * vr.norm()) << what;
+      // 4. Objectivity.
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(0.8, Vec3(0.2, 1.0, -0.4).normalized()).toRotationMatrix();
+      Vector xr(m.numDofs());
+      Eigen::MatrixXd Rb = Eigen::MatrixXd::Zero(m.numDofs(), m.numDofs());
+      for (int n = 0; n < m.numNodes(); ++n) {
+        xr.segment<3>(3 * n) = R * x.segment<3>(3 * n);
+        Rb.block<3, 3>(3 * n, 3 * n) = R;
+      }
+      SparseMatrix Dr;
+      m.assembleViscous(xr, &Dr);
+      EXPECT_LT((Eigen::MatrixXd(Dr) - Rb * Dx * Rb.transpose()).norm(), 1e-10 * Dx.norm()) << what;
+      if (t == CellType::Hex8 && c.inc == Incompressibility::Hard)
+        std::printf("%s: smallest eigenvalue of K %.4g, of D %.4g (largest of D %.4g)\n", what.c_str(), ek.eigenvalues().minCoeff(),
+                    ed.eigenvalues().minCoeff(), ed.eigenvalues().maxCoeff());
+    }
 }

@@ -205,12 +205,10 @@ TEST(CoupledModel, ExcitationResponseIsTheLinearisationOfTheStep) {
 
 TEST(CoupledModel, ExcitationResponseWithHardIncompressibility) {
   // Hard incompressibility: the step's augmented-Lagrangian multiplier updates are not in
-  // the linearisation, which holds them; the jaw exciters stay within 5 %, the tongue
-  // exciters within ~30 % (measured 10-29 %); the inverse controller's QP / forward-step
-  // iteration corrects the rest. These bounds guard what is reached.
-  const auto e = responseErrors("element");
-  for (const char* jaw : {"AD", "AT"}) EXPECT_LT(e.at(jaw), 0.05) << jaw;
-  for (const char* tongue : {"GGP", "HG", "SL"}) EXPECT_LT(e.at(tongue), 0.35) << tongue;
+  // the linearisation, which holds them. With the old damping beta K(x_n) (whose pressure
+  // term made it indefinite) tongue columns differed by 10-29 %; with the viscous damping
+  // matrix they agree within ~1 % (measured 0.3-1.2 %, FD step 0.002 included).
+  for (const auto& [name, err] : responseErrors("element")) EXPECT_LT(err, 0.025) << name;
 }
 
 TEST(CoupledModel, PalateContactKeepsTheTongueOutWhenOnAndReportsPenetrationWhenOff) {

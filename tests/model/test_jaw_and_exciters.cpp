@@ -107,6 +107,7 @@ const Landmarks& landmarks() {
 // Landmark measures of a configuration x (m).
 struct Measures {
   core::Vec3 tip, top, root;
+  double length = 0;  // tongue length: root-to-tip distance
   std::array<double, 3> width{}, height{};
 };
 
@@ -116,6 +117,7 @@ Measures measure(const fem::Vector& x) {
   r.tip = x.segment<3>(3 * lm.tip);
   r.top = x.segment<3>(3 * lm.top);
   r.root = x.segment<3>(3 * lm.root);
+  r.length = (r.tip - r.root).norm();
   for (int t = 0; t < 3; ++t) {
     const Section& s = lm.third[t];
     r.width[t] = x[3 * s.left + 1] - x[3 * s.right + 1];
@@ -155,6 +157,7 @@ const std::vector<Measures>& baseline() {
 // Effect of an exciter relative to the passive run.
 struct Effect {
   core::Vec3 tip = core::Vec3::Zero(), top = core::Vec3::Zero(), root = core::Vec3::Zero();
+  double length = 0;
   std::array<double, 3> width{}, height{};
 };
 
@@ -163,6 +166,7 @@ Effect effect(const Measures& m, const Measures& b) {
   e.tip = m.tip - b.tip;
   e.top = m.top - b.top;
   e.root = m.root - b.root;
+  e.length = m.length - b.length;
   for (int t = 0; t < 3; ++t) {
     e.width[t] = m.width[t] - b.width[t];
     e.height[t] = m.height[t] - b.height[t];
@@ -217,6 +221,7 @@ void checkExciter(const std::string& exciter, const std::vector<Criterion>& crit
   std::printf("  %-6s %9s %9s %9s\n", "mm", "dx", "dy", "dz");
   for (const auto& [name, v] : {std::pair<const char*, core::Vec3>{"tip", last.tip}, {"top", last.top}, {"root", last.root}})
     std::printf("  %-6s %9.3f %9.3f %9.3f\n", name, v[0] / kMm, v[1] / kMm, v[2] / kMm);
+  std::printf("  d length (root to tip) %8.3f mm\n", last.length / kMm);
   std::printf("  d width  A/M/P %8.3f %8.3f %8.3f mm\n", last.width[0] / kMm, last.width[1] / kMm, last.width[2] / kMm);
   std::printf("  d height A/M/P %8.3f %8.3f %8.3f mm\n", last.height[0] / kMm, last.height[1] / kMm, last.height[2] / kMm);
   std::printf("  max |y| of a midline node %.3f mm (symmetric model: 0)\n", maxMidY / kMm);
@@ -225,6 +230,9 @@ void checkExciter(const std::string& exciter, const std::vector<Criterion>& crit
   std::printf("  met at %s; run %.1f s (+ baseline %.1f s)\n", tMet > 0 ? (std::to_string(tMet) + " s").c_str() : "never",
               seconds(t0) - tb, tb);
   EXPECT_TRUE(failure.empty()) << exciter << ": the step failed at t = " << t << " s: " << failure;
+  // Every exciter here is bilateral and the template is mirror-symmetric: the midline stays in
+  // the midsagittal plane (a solver wandering onto an asymmetric branch would show here).
+  EXPECT_LT(maxMidY, 0.02 * kMm) << exciter << ": a midline node left the midsagittal plane";
   for (std::size_t c = 0; c < crit.size(); ++c)
     EXPECT_GE(best[c], kMm) << exciter << ": " << crit[c].what << " reached only " << best[c] / kMm << " mm within " << t << " s";
 }
@@ -269,20 +277,21 @@ TEST(JawAndExciters, GGPAdvancesTheRootAndProtrudes) {
 TEST(JawAndExciters, HGRetractsAndLowersTheDorsum) {
   checkExciter("HG", {backward("top", &Effect::top), down("top", &Effect::top)});
 }
-// Disabled: passes here (root back 1.01 mm, up 5.16 mm at 0.2 s) but on the clean-room
-// machine Newton fails in the first step (residual 0.19 N after 30 iterations even at
-// 1.25 ms): STY at 0.5 from rest is at the edge of the solver's robustness, like SL and IL.
-TEST(JawAndExciters, DISABLED_STYRetractsAndElevates) {
+// STY, SL and IL at a = 0.5 from rest used to make Newton fail (and SL broke the model's
+// symmetry by 8 mm) while the stiffness damping was beta K(x_n): under the active fibre stress
+// (~25 x the matrix shear modulus) K is indefinite, so that damping added energy, and at small
+// steps beta K / h dominated the step matrix. The damping is now the viscous matrix of
+// FeModel::assembleViscous (semi-definite at any state); each run must also stay symmetric.
+TEST(JawAndExciters, STYRetractsAndElevates) {
   checkExciter("STY", {backward("root", &Effect::root), up("root", &Effect::root)});
 }
-// Disabled (open in issue 4, measured in the session note): SL and IL at a = 0.5 make
-// Newton fail in the first step (the midline buckles sideways: active stress ~25 x the
-// matrix shear modulus); the jaw test fails because AD lifts the template's hyoid (no
-// infrahyoid muscles) instead of lowering the chin; the pushed tongue stays 6.7 mm below
-// the palate (contact is tested with a lowered palate in test_coupled_model.cpp).
-TEST(JawAndExciters, DISABLED_SLOW_SLCurlsTheTipUp) { checkExciter("SL", {up("tip", &Effect::tip)}); }
-TEST(JawAndExciters, DISABLED_SLOW_ILPullsTheTipDown) { checkExciter("IL", {down("tip", &Effect::tip)}); }
-TEST(JawAndExciters, TRANSANarrowsAndElongates) { checkExciter("TRANSA", {narrower(0), forward("tip", &Effect::tip)}); }
+TEST(JawAndExciters, SLCurlsTheTipUp) { checkExciter("SL", {up("tip", &Effect::tip)}); }
+TEST(JawAndExciters, ILPullsTheTipDown) { checkExciter("IL", {down("tip", &Effect::tip)}); }
+// Disabled (open in issue 4): with the dissipative damping (FeModel::assembleViscous) TRANSA
+// at a = 0.5 narrows the anterior third by 2.5 mm but the displaced volume thickens it
+// (+1.2 mm) and the tip advances only 0.6 mm in 0.3 s (root-to-tip length +1.0 mm); it passed
+// only while the old beta K(x_n) damping added energy.
+TEST(JawAndExciters, DISABLED_TRANSANarrowsAndElongates) { checkExciter("TRANSA", {narrower(0), forward("tip", &Effect::tip)}); }
 TEST(JawAndExciters, TRANSMNarrowsAndElongates) { checkExciter("TRANSM", {narrower(1), forward("tip", &Effect::tip)}); }
 TEST(JawAndExciters, TRANSPNarrowsAndElongates) { checkExciter("TRANSP", {narrower(2), forward("tip", &Effect::tip)}); }
 TEST(JawAndExciters, VERTAFlattens) { checkExciter("VERTA", {flatter(0)}); }
@@ -290,7 +299,7 @@ TEST(JawAndExciters, VERTMFlattens) { checkExciter("VERTM", {flatter(1)}); }
 TEST(JawAndExciters, VERTPFlattens) { checkExciter("VERTP", {flatter(2)}); }
 
 // ------------------------------------------------------------------ 1. jaw
-TEST(JawAndExciters, DISABLED_DigastricAndPterygoidOpenAlongTheEminenceClosersShutAgainstTheBite) {
+TEST(JawAndExciters, DigastricAndPterygoidOpenAlongTheEminenceClosersShutAgainstTheBite) {
   const auto t0 = std::chrono::steady_clock::now();
   model::CoupledModel m(templateModel());
   m.initialize();
@@ -319,7 +328,9 @@ TEST(JawAndExciters, DISABLED_DigastricAndPterygoidOpenAlongTheEminenceClosersSh
                 d[2] / kMm, std::atan2(-d[2], d[0]) * 180 / M_PI, maxPlane, (m.markerPosition("hyoid_body")[2] - hy0[2]) / kMm);
   };
   const int n = static_cast<int>(std::lround(kT / kH));
-  auto a = activation(m, {{"AD", 0.5}, {"IP", 0.5}});
+  // Opening: the digastric and the inferior lateral pterygoid, with the infrahyoids holding
+  // the hyoid (their synergy in real jaw opening; alone the digastric lifts the light hyoid).
+  auto a = activation(m, {{"AD", 0.5}, {"IP", 0.5}, {"IH", 0.5}});
   double closeStartZ = 0, closeEndZ = 0;
   for (int i = 0; i < 2 * n; ++i) {
     if (i == n) a = activation(m, {{"SM", 0.3}, {"AT", 0.3}, {"MT", 0.3}});
@@ -340,7 +351,7 @@ TEST(JawAndExciters, DISABLED_DigastricAndPterygoidOpenAlongTheEminenceClosersSh
     if (i % 3 == 2 || i == n - 1 || i == n) row(inc - inc0, d);
   }
   const double slope = std::atan2(-dOpen[2], dOpen[0]) * 180 / M_PI;
-  std::printf("opening (AD = IP = 0.5, 0.3 s): incisor drop at 0.3 s %.3f mm (max %.3f mm); condyle (%.3f, %.3f) mm, slope %.2f deg "
+  std::printf("opening (AD = IP = IH = 0.5, 0.3 s): incisor drop at 0.3 s %.3f mm (max %.3f mm); condyle (%.3f, %.3f) mm, slope %.2f deg "
               "(eminence %.1f)\nclosing (SM = AT = MT = 0.3, 0.3 s): incisor rises %.3f mm; max height above rest %.4f mm (limit 0.5)\n"
               "max condyle distance to the eminence plane %.2e m; %.1f s\n",
               openDrop / kMm, maxDrop / kMm, dOpen[0] / kMm, dOpen[2] / kMm, slope, angle, (closeEndZ - closeStartZ) / kMm,

@@ -1,3 +1,4 @@
+#include <algorithm>
 // The generic template: mesh validity, anatomical dimensions, muscle groups, bodies, muscles,
 // airway, symmetry, scaling, refinement and reproducibility of data/template.
 #include <gtest/gtest.h>
@@ -240,13 +241,23 @@ TEST(TemplateMuscles, PeckParametersAndPlausibleLengths) {
       if (r.lo != 35.1) EXPECT_NEAR(m->optLength * 1e3 / r.lo, 1.0, 0.35) << r.name;
       enabled += m->enabled;
     }
-  EXPECT_EQ(enabled, 22);
+  EXPECT_EQ(enabled, 28);  // 11 Peck jaw/hyoid muscles (AM, PM off) and 3 infrahyoids, both sides
   std::vector<std::string> names;
   for (const auto& e : t.model.exciters) names.push_back(e.name);
   const std::vector<std::string> expected = {"GGA", "GGM", "GGP", "HG", "STY", "VERTA", "VERTM", "VERTP", "TRANSA",
                                              "TRANSM", "TRANSP", "IL", "SL", "GH", "MH", "AT", "MT", "PT", "SM",
-                                             "DM", "MP", "SP", "IP", "AD", "PD", "SH"};
+                                             "DM", "MP", "SP", "IP", "AD", "PD", "SH", "IH"};
   EXPECT_EQ(names, expected);
+  // IH drives the three infrahyoids on both sides, each from a fixed point below the hyoid.
+  const auto ih = std::find_if(t.model.exciters.begin(), t.model.exciters.end(), [](const core::ExciterSpec& e) { return e.name == "IH"; });
+  ASSERT_NE(ih, t.model.exciters.end());
+  EXPECT_EQ(ih->targets, (std::vector<std::string>{"STH_L", "STH_R", "TH_L", "TH_R", "OH_L", "OH_R"}));
+  for (const auto& mm : t.model.muscles)
+    if (std::find(ih->targets.begin(), ih->targets.end(), mm.name) != ih->targets.end()) {
+      EXPECT_EQ(mm.origin.body, "ground") << mm.name;
+      EXPECT_EQ(mm.insertion.body, "hyoid") << mm.name;
+      EXPECT_LT(mm.origin.point[2], mm.insertion.point[2] - 0.015) << mm.name << ": origin well below the hyoid";
+    }
 }
 
 TEST(TemplateJoints, BiteContactsAtTheOcclusalHeight) {

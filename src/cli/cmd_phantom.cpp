@@ -32,7 +32,13 @@ Command addPhantomCommand(CLI::App& app) {
   sub->add_option("--motion-noise", o->motionNoise, "Gaussian noise on the displacement fields, mm (default 0.3)");
   sub->add_option("--surface-noise", o->surfaceNoise, "Segmentation noise on the tongue surface, mm (default 0.2)");
   sub->add_flag("--no-cine", o->noCine, "Skip the cine volumes");
-  return {sub, [o]() {
+  // Airway-side effect (airway_truth.h): lips, velum or any of the 20 planes narrowed in the truth airway.
+  auto narrowing = std::make_shared<std::string>();
+  auto lips = std::make_shared<double>(1), velum = std::make_shared<double>(1);
+  sub->add_option("--airway-narrowing", *narrowing, "Effect: truth airway area x SCALE at PLANE (1 = lips .. 20): PLANE:SCALE,...");
+  sub->add_option("--lip-narrowing", *lips, "Effect: truth airway area x S at the lips (plane 1)");
+  sub->add_option("--velum-narrowing", *velum, "Effect: truth airway area x S at the velum (plane 12, the second seed's)");
+  return {sub, [o, narrowing, lips, velum]() {
             phantom::PhantomOptions p = phantom::phantomPreset(o->preset);
             if (!o->params.empty()) {
               const std::string name = p.anatomy.name;
@@ -45,6 +51,9 @@ Command addPhantomCommand(CLI::App& app) {
             p.effects.gravity = o->gravity;
             p.effects.asymmetry = o->asymmetry;
             p.effects.stiffnessScale = o->stiffness;
+            if (!narrowing->empty()) p.effects.airwayNarrowing = phantom::parseAirwayNarrowing(*narrowing);
+            if (*lips != 1) p.effects.airwayNarrowing.push_back({phantom::kLipsPlane, *lips});
+            if (*velum != 1) p.effects.airwayNarrowing.push_back({phantom::kVelumPlane, *velum});
             if (o->motionNoise >= 0) p.motionNoise = o->motionNoise;
             if (o->surfaceNoise >= 0) p.surfaceNoise = o->surfaceNoise;
             p.cine = !o->noCine;

@@ -116,6 +116,13 @@ SpeakerDataset readDataset(const std::string& dir) {
       fail(m, "cine.volumes", "lists " + std::to_string(d.cineVolumes.size()) + " volumes but the dataset has " +
                                   std::to_string(d.numFrames()) + " TFs");
   }
+  if (j.contains("airway")) {
+    d.airwaySurfaces = fileList(dir, member(j["airway"], "surfaces", m, "airway"), m, "airway.surfaces");
+    if (static_cast<int>(d.airwaySurfaces.size()) != d.numFrames())
+      fail(m, "airway.surfaces", "lists " + std::to_string(d.airwaySurfaces.size()) + " surfaces but the dataset has " +
+                                     std::to_string(d.numFrames()) + " TFs");
+    if (j["airway"].contains("area_function")) d.airwayAreaFunction = fileIn(dir, j["airway"]["area_function"], m, "airway.area_function");
+  }
   return d;
 }
 
@@ -153,6 +160,14 @@ void validateDatasetData(const SpeakerDataset& d) {
     validateImage(v, d.cineVolumes[n]);
     if (v.ncomp != 1) throw InputError(d.cineVolumes[n] + ": a cine volume must be a scalar image");
   }
+  for (std::size_t n = 0; n < d.airwaySurfaces.size(); ++n) {
+    const std::string& path = d.airwaySurfaces[n];
+    const TriMesh s = readSurface(path);
+    const double size = s.vertices.size() < 4 ? 0.0 : boundingBox(s.vertices).diagonal().norm();
+    if (!(size > 5 && size < 500))
+      throw InputError(path + ": airway surface of TF " + std::to_string(n + 1) + " spans " + std::to_string(size) +
+                       " units with " + std::to_string(s.vertices.size()) + " points; expected a surface in millimetres (5-500 mm)");
+  }
 }
 
 void writeDatasetManifest(const SpeakerDataset& d, const std::string& dir) {
@@ -173,6 +188,10 @@ void writeDatasetManifest(const SpeakerDataset& d, const std::string& dir) {
   if (!d.motionMask.empty()) j["motion"]["mask"] = relativeTo(dir, d.motionMask);
   if (d.motionNoise >= 0) j["motion"]["noise_mm"] = d.motionNoise;
   if (!cine.empty()) j["cine"]["volumes"] = cine;
+  std::vector<std::string> air;
+  for (const auto& p : d.airwaySurfaces) air.push_back(relativeTo(dir, p));
+  if (!air.empty()) j["airway"]["surfaces"] = air;
+  if (!d.airwayAreaFunction.empty()) j["airway"]["area_function"] = relativeTo(dir, d.airwayAreaFunction);
   writeFileAtomic((fs::path(dir) / "manifest.json").string(), j.dump(2) + "\n");
 }
 

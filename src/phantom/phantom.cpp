@@ -71,6 +71,7 @@ void validateOptions(const PhantomOptions& o) {
   model::gravityForPosture(e.gravity, Vec3(0, 0, -9.81));  // throws for an unknown posture
   if (!(std::abs(e.asymmetry) < 1)) throw InputError("phantom: asymmetry must lie in (-1, 1)");
   if (!(e.stiffnessScale > 0)) throw InputError("phantom: stiffness scale must be positive");
+  validateAirwayNarrowing(e.airwayNarrowing);
   if (o.truthRefine < 0 || o.truthRefine > 2) throw InputError("phantom: truth refinement must be 0, 1 or 2");
   if (!(o.truthStep > 0) || !(o.motionSpacing > 0) || !(o.motionNoise >= 0) || !(o.surfaceNoise >= 0) || !(o.settleTime >= 0))
     throw InputError("phantom: step, spacing and noise levels must be positive (noise may be 0)");
@@ -195,7 +196,7 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
   };
   surface("tongue", noisySurface(tf1.boundarySurface(), o.surfaceNoise, rng));
   surface("palate", toMm(t.surfaces.at("palate")));
-  surface("airway", toMm(t.surfaces.at("airway")));
+  // surfaces/airway.ply: the TF 1 segmentation of the cine airway, written with the airway truth.
   surface("mandible", partialSurface(toMm(t.surfaces.at("mandible")), Vec3(-0.4, 0, 1), o.boneMissing, o.boneOutliers, o.boneNoise, rng));
   surface("hyoid", partialSurface(toMm(t.surfaces.at("hyoid")), Vec3(-1, 0, 0.2), o.boneMissing, o.boneOutliers, o.boneNoise, rng));
   d.partialSurfaces = {"mandible", "hyoid"};
@@ -253,6 +254,9 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
     }
   }
 
+  // The cine airway at every TF and its area functions (airway_truth.h), dataset and truth.
+  const nlohmann::json airwayTruth = writeAirwayTruth({t, mesh, frames, o.utterance, o.effects.airwayNarrowing, o.surfaceNoise, o.seed}, out, d);
+
   // The truth.
   std::vector<core::PvdEntry> series;
   for (int tf = 1; tf <= o.utterance.frames; ++tf) {
@@ -290,6 +294,8 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
                 {"bone_missing", o.boneMissing}, {"bone_outliers", o.boneOutliers}, {"cine_sigma", o.cineNoise}};
   j["truth_mesh"] = {{"nodes", rep.truthNodes}, {"elements", rep.truthElements}};
   j["max_displacement_mm"] = rep.maxDisplacement;
+  j["effects"]["airway_narrowing"] = airwayTruth.at("narrowing");
+  j["airway"] = airwayTruth;
   core::writeFileAtomic(out.file("truth/phantom.json"), j.dump(2) + "\n");
   // The manifest last: a directory with a manifest is complete.
   writeDatasetManifest(d, out.path());

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "src/core/mesh.h"
+#include "src/phantom/airway_truth.h"
 #include "src/phantom/utterance.h"
 #include "src/template/params.h"
 
@@ -21,6 +22,7 @@ struct Effects {
   std::string gravity = "off";  // off (as the base pipeline), upright (the template's) or supine
   double asymmetry = 0;           // left exciters x (1 + s), right x (1 - s)
   double stiffnessScale = 1;      // passive tissue moduli x this
+  std::vector<AirwayNarrowing> airwayNarrowing;  // lips/velum/any plane narrowing the truth airway (airway_truth.h)
 };
 
 struct PhantomOptions {

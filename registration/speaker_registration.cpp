@@ -43,6 +43,7 @@ struct Entity {
   const SpeakerSurface* target = nullptr;
   core::TriMesh checkedTarget;  // after the checks (holes filled ...)
   std::vector<Vec3> correspondence;  // per surface vertex: its E1 position (empty: follower)
+  std::vector<double> correspondenceWeight;  // per surface vertex (empty: 1)
   std::vector<Vec3> moved;           // after E2: per surface vertex (FE: per node)
 };
 
@@ -259,8 +260,31 @@ SpeakerRegistrationResult registerSpeaker(const core::LoadedModel& templ, const 
     const auto tc = std::chrono::steady_clock::now();
     if (cr.partial) {
       cr.method = "cpd";
-      const BoneCompletionResult b = completePartialBone(start, {}, e.checkedTarget.vertices, o.bone);
+      BoneCompletionOptions bo = o.bone;
+      if (o.localBoneStart && !(bo.rigid.sigma2 > 0)) {
+        // The pre-aligned template is already near the data: start CPD at the data's own
+        // distance to it (4 x the median squared distance, outliers ignored by the median)
+        // instead of the spread of all pairs, which let the rigid and affine stages slide
+        // the template towards the visible part (mini speaker's hyoid: 4.1 mm).
+        const SurfaceDistance toTemplate(start);
+        std::vector<double> d2;
+        for (const Vec3& v : e.checkedTarget.vertices) d2.push_back(std::pow(toTemplate.distance(v), 2));
+        std::nth_element(d2.begin(), d2.begin() + d2.size() / 2, d2.end());
+        bo.rigid.sigma2 = std::max(4 * d2[d2.size() / 2], 0.25);
+      }
+      const BoneCompletionResult b = completePartialBone(start, {}, e.checkedTarget.vertices, bo);
       e.correspondence = b.surface.vertices;
+      if (o.partialSupport > 0) {
+        // Where the segmentation saw the bone, CPD's surface is the correspondence; where it
+        // did not, the CPD field only extrapolates: those vertices get a weight that decays
+        // with their distance to the data, and anatomy transfer shapes them instead.
+        const core::TriMesh data = faceSurface(e.checkedTarget);
+        const SurfaceDistance toData(data);  // keeps a reference
+        for (const Vec3& v : e.correspondence) {
+          const double d = toData.distance(v) / o.partialSupport;
+          e.correspondenceWeight.push_back(std::exp(-0.5 * d * d));
+        }
+      }
       cr.iterations = b.rigid.stats.iterations + (b.affine ? b.affine->stats.iterations : 0) + b.nonRigid.stats.iterations;
       cr.detail = "CPD rigid " + std::to_string(b.rigid.stats.iterations) + " + affine " +
                   std::to_string(b.affine ? b.affine->stats.iterations : 0) + " + non-rigid " +
@@ -326,6 +350,7 @@ SpeakerRegistrationResult registerSpeaker(const core::LoadedModel& templ, const 
         for (std::size_t k = 0; k < e.correspondence.size(); ++k) {
           p.corrVertex.push_back(e.kind == "component" ? e.boundaryNodes[k] : static_cast<int>(k));
           p.corrTarget.push_back(e.correspondence[k]);
+          p.corrWeight.push_back(e.correspondenceWeight.empty() ? 1.0 : e.correspondenceWeight[k]);
         }
       if (e.kind == "component" && o.slideFe && e.target) p.slideOn = &e.checkedTarget;
       nCorr += static_cast<int>(p.corrVertex.size());

@@ -75,6 +75,12 @@ struct SpeakerRegistrationOptions {
   std::vector<Subgroup> subgroups = {{"soft tissue and airway", {"tongue", "palate", "airway", "pharynx_wall", "maxilla"}},
                                      {"jaw", {"mandible", "eminence_L", "eminence_R"}},
                                      {"hyoid", {"hyoid"}}};
+  // CPD of partial bones starts at 4 x the median squared distance of the data to the
+  // pre-aligned template (mm^2, at least 0.25) instead of CPD's wide default.
+  bool localBoneStart = true;
+  // Partial segmentations: a CPD-completed vertex at distance d from the data weighs
+  // exp(-d^2 / 2 r^2) in anatomy transfer, r = partialSupport (mm; 0: weight 1 everywhere).
+  double partialSupport = 2.0;
   bool preAlign = true;  // similarity pre-alignment (from the identity: the speaker in the template's frame roughly)
   double histogramBin = 0.05;  // element-quality histogram bin width
 };

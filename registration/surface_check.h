@@ -16,7 +16,7 @@ namespace orosim::registration {
 struct SurfaceCheckOptions {
   bool mustBeClosed = true;
   int maxHoleEdges = 24;           // a hole with at most this many boundary edges is small ...
-  double maxHoleFraction = 0.08;   // ... and a perimeter at most this fraction of the bounding-box diagonal
+  double maxHoleFraction = 0.15;   // ... and a perimeter at most this fraction of the bounding-box diagonal
   double minSizeRatio = 0.4;       // bounding-box diagonal relative to the template component's
   double maxSizeRatio = 2.5;
 };

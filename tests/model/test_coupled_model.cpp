@@ -151,7 +151,8 @@ TEST(CoupledModel, TrapezoidalConservesTheCoupledEnergy) {
   const double E0 = m.energy();
   double worst = 0;
   // Over 0.3 s (the issue asks for 1 s: the error grows to ~4 % by then, see the README's
-  // status; this test guards what is reached).
+  // status; this test guards what is reached). Measured at h = 5 ms: 0.33 % at 0.3 s and 5.0 %
+  // at 1 s, the same as at 10 ms, so the drift is not the rule's truncation error.
   for (int i = 0; i < 30; ++i) {
     m.step(0.01);
     worst = std::max(worst, std::abs(m.energy() - E0));

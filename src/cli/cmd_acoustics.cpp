@@ -52,7 +52,20 @@ double positiveValue(const std::string& path, long line, const std::string& colu
   return v;
 }
 
-AreaInput readAreaFile(const std::string& path) {
+// An area (mm^2): finite and >= 0; 0 is a closed section (the airway's planes report exactly
+// 0 there), raised to `floor` like every area below it, so the tube stays defined.
+double areaValue(const std::string& path, long line, const std::string& column, double v, double floor, int& floored) {
+  if (!(v >= 0) || !std::isfinite(v))
+    throw InputError(path, line, "column '" + column + "': " + std::to_string(v) + " (expected an area >= 0; 0 is a closed section)");
+  if (v < floor) {
+    ++floored;
+    return floor;
+  }
+  return v;
+}
+
+AreaInput readAreaFile(const std::string& path, double floorMm2 = 1.0) {
+  int floored = 0;
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   const core::CsvTable t = core::readCsv(path);
   const std::vector<long> lines = rowLines(path);
@@ -105,7 +118,7 @@ AreaInput readAreaFile(const std::string& path) {
       const double len = lengthCol >= 0 ? positiveValue(path, line, "section_length_mm", t.rows[r][lengthCol]) : fixedLength;
       ac::AreaFunction a;
       for (int c : areaCols) {
-        a.area.push_back(positiveValue(path, line, t.columns[c], t.rows[r][c]) * 1e-6);
+        a.area.push_back(areaValue(path, line, t.columns[c], t.rows[r][c], floorMm2, floored) * 1e-6);
         a.length.push_back(len * 1e-3);
       }
       if (lipsFirst) std::reverse(a.area.begin(), a.area.end());
@@ -125,7 +138,7 @@ AreaInput readAreaFile(const std::string& path) {
     ac::AreaFunction a;
     for (std::size_t r = 0; r < t.numRows(); ++r) {
       const long line = rowLine(r);
-      a.area.push_back(positiveValue(path, line, "area_mm2", t.rows[r][ac_]) * 1e-6);
+      a.area.push_back(areaValue(path, line, "area_mm2", t.rows[r][ac_], floorMm2, floored) * 1e-6);
       a.length.push_back((lc >= 0 ? positiveValue(path, line, "length_mm", t.rows[r][lc]) : fixedLength) * 1e-3);
     }
     if (lipsFirst) {
@@ -135,6 +148,8 @@ AreaInput readAreaFile(const std::string& path) {
     in.times = {0.0};
     in.frames = {a};
   }
+  if (floored > 0)
+    core::logInfo() << path << ": " << floored << " section area(s) below " << floorMm2 << " mm^2 (closed or nearly) raised to it";
   return in;
 }
 
@@ -222,7 +237,7 @@ std::string svgPlot(const std::string& title, const std::string& xlabel, const s
 Command addAcousticsCommand(CLI::App& app) {
   struct Opts {
     std::string area, run, out, truth;
-    double duration = 0, tension = ac::GlottisParams{}.tension, ps = 800, f0 = 0;
+    double duration = 0, tension = ac::GlottisParams{}.tension, ps = 800, f0 = 0, areaFloor = 1.0;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("acoustics", "Formants, transfer function, plots and synthesised speech (two-mass glottis, "
@@ -238,16 +253,19 @@ Command addAcousticsCommand(CLI::App& app) {
   auto* f0Opt = sub->add_option("--f0", o->f0, "Use a Rosenberg glottal flow at this f0 (Hz) instead of the two-mass glottis")
                     ->check(CLI::PositiveNumber);
   f0Opt->excludes(tensionOpt);
+  sub->add_option("--area-floor", o->areaFloor, "Smallest section area, mm^2: closed (0) or smaller sections are raised to it")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   return {sub, [o]() {
             if (o->area.empty() == o->run.empty()) throw InputError("acoustics: give exactly one of --area FILE or --run DIR");
             const std::string areaPath = o->area.empty() ? (std::filesystem::path(o->run) / "area_function.csv").string() : o->area;
             std::string truthPath = o->truth;
             if (truthPath.empty() && !o->run.empty() && std::filesystem::exists(std::filesystem::path(o->run) / "area_function_truth.csv"))
               truthPath = (std::filesystem::path(o->run) / "area_function_truth.csv").string();
-            const AreaInput in = readAreaFile(areaPath);
+            const AreaInput in = readAreaFile(areaPath, o->areaFloor);
             std::unique_ptr<AreaInput> truth;
             if (!truthPath.empty()) {
-              truth = std::make_unique<AreaInput>(readAreaFile(truthPath));
+              truth = std::make_unique<AreaInput>(readAreaFile(truthPath, o->areaFloor));
               if (truth->frames.front().area.size() != in.frames.front().area.size())
                 throw InputError(truthPath, 0, std::to_string(truth->frames.front().area.size()) + " sections (expected " +
                                                    std::to_string(in.frames.front().area.size()) + " as in " + areaPath + ")");

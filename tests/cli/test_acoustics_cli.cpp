@@ -118,3 +118,19 @@ TEST(CliAcoustics, BadAreaFileExitsTwoNamingTheLineAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   std::filesystem::remove_all(dir);
 }
+
+TEST(CliAcoustics, AClosedSectionIsRaisedToTheAreaFloor) {
+  // The airway reports exactly 0 where it is closed; the acoustics accepts it and raises it
+  // (and anything smaller) to --area-floor (1 mm^2 by default), saying how many it raised.
+  const auto dir = freshDir("acoustics_closed");
+  {
+    std::ofstream f(dir / "closed.csv");
+    f << "# order: lips-first\n# unit: mm\nsection,area_mm2,length_mm\n";
+    for (int i = 1; i <= 20; ++i) f << i << "," << (i == 12 ? 0 : 300) << ",8.75\n";
+  }
+  const Result r = runOrosim("acoustics --area " + (dir / "closed.csv").string() + " --out " + (dir / "out").string() + " --duration 0.2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("1 section area(s) below 1 mm^2"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "speech.wav"));
+  std::filesystem::remove_all(dir);
+}

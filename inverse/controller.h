@@ -55,10 +55,12 @@ struct ControllerSettings {
   int maxBacktracks = 4;
   // Per-exciter factors on wa (one per exciter, in the model's exciter order; empty: all 1).
   std::vector<double> exciterWeights;
-  // Later iterations of a step reuse the step's first linearisation (H and the target
-  // Jacobian) and update only v(a) from each forward step (a chord iteration): one H per
-  // step instead of one per iteration. false: a fresh H after every forward step.
-  bool reuseResponse = true;
+  // true: later iterations of a step reuse the step's first linearisation (H and the
+  // target Jacobian) and update only v(a) from each forward step (a chord iteration: one H
+  // per step). Measured on the closed-loop test: it converges too slowly within
+  // maxIterations (mean tracking error 0.13 mm against 0.018 mm with a fresh H per
+  // iteration), so the default is a fresh H after every forward step.
+  bool reuseResponse = false;
 };
 
 struct ControllerStep {

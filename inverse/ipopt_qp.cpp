@@ -82,19 +82,24 @@ class BoxQpTnlp : public Ipopt::TNLP {
     return true;
   }
 
+  // The callbacks copy Ipopt's arrays into owned (aligned) vectors first: vectorised sums
+  // over a mapped array depend on its alignment, which differs between Ipopt applications;
+  // copied, a solve gives the same bits whatever application runs it (a resumed run
+  // continues bit for bit).
   bool eval_f(Index n, const Number* xp, bool, Number& obj) override {
-    Eigen::Map<const Eigen::VectorXd> xv(xp, n);
-    obj = qpObjective(*qp, xv);
+    xbuf = Eigen::Map<const Eigen::VectorXd>(xp, n);
+    obj = qpObjective(*qp, xbuf);
     return true;
   }
 
   bool eval_grad_f(Index n, const Number* xp, bool, Number* grad) override {
-    Eigen::Map<const Eigen::VectorXd> xv(xp, n);
-    Eigen::Map<Eigen::VectorXd> g(grad, n);
-    g.noalias() = qp->Q.selfadjointView<Eigen::Lower>() * xv;
-    g += qp->c;
+    xbuf = Eigen::Map<const Eigen::VectorXd>(xp, n);
+    gbuf.noalias() = qp->Q.selfadjointView<Eigen::Lower>() * xbuf;
+    gbuf += qp->c;
+    std::copy(gbuf.data(), gbuf.data() + n, grad);
     return true;
   }
+  Eigen::VectorXd xbuf, gbuf;
 
   bool eval_g(Index, const Number*, bool, Index, Number*) override { return true; }
 

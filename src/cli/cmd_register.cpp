@@ -33,6 +33,8 @@ Command addRegisterCommand(CLI::App& app) {
                 fs::is_directory(o->templ) ? (fs::path(o->templ) / "model.json").string() : o->templ;
             if (!fs::exists(modelPath)) throw InputError(modelPath + ": no template model file (expected DIR/model.json)");
             const core::LoadedModel templ = core::loadModel(modelPath);
+            // Refuses an --out that is not an earlier register output before any work.
+            core::StagedDirectory staged(o->out, "registration.json", "register");
             const core::SpeakerDataset d = core::readDataset(o->speaker);
             core::validateDatasetData(d);
             registration::SpeakerRegistrationOptions opt;
@@ -42,7 +44,6 @@ Command addRegisterCommand(CLI::App& app) {
             r.report.speaker = d.dir;
             if (!d.name.empty()) r.model.spec.name = d.name;
             r.model.spec.generator = "orosim register " OROSIM_VERSION "; template " + modelPath + "; speaker " + d.dir;
-            core::StagedDirectory staged(o->out, "registration.json", "register");
             registration::writeModelDirectory(r.model, staged.path());
             registration::writeRegistrationReport(r.report, staged.path());
             staged.commit();

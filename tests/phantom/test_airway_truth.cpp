@@ -8,9 +8,17 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "src/airway/area_function.h"
+#include "src/core/atomic_file.h"
+#include "src/core/dataset.h"
 #include "src/core/error.h"
+#include "src/core/io_surface.h"
+#include "src/core/nifti.h"
+#include "src/core/text_input.h"
 #include "src/core/surface_ops.h"
 #include "src/phantom/airway_truth.h"
 #include "src/phantom/phantom.h"
@@ -149,4 +157,62 @@ TEST(AirwayTruth, BadNarrowingsAreInputErrors) {
   ASSERT_EQ(n.size(), 2u);
   EXPECT_EQ(n[1].plane, 12);
   EXPECT_EQ(n[1].scale, 0.75);
+}
+
+TEST(AirwayTruth, DatasetListsTheAirwayPerTfAndChecksIt) {
+  namespace fs = std::filesystem;
+  const std::string dir = (fs::temp_directory_path() / "orosim_airway_dataset").string();
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/airway");
+  core::TriMesh box;
+  for (int i = 0; i < 8; ++i) box.vertices.push_back(core::Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1) * 40.0);
+  box.faces = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4}, {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  core::SpeakerDataset d;
+  d.name = "air";
+  d.times = {0.0, 0.04};
+  for (const std::string& c : core::requiredSurfaces()) {
+    d.surfaces[c] = dir + "/" + c + ".obj";
+    core::writeSurface(d.surfaces[c], box);
+  }
+  core::Image u;
+  u.dims = {4, 4, 4};
+  u.ncomp = 3;
+  u.data.assign(u.numVoxels() * 3, 0.0f);
+  for (int n = 1; n <= 2; ++n) {
+    d.motionFields.push_back(dir + "/T_0" + std::to_string(n) + ".nii");
+    core::writeNifti(d.motionFields.back(), u);
+    d.airwaySurfaces.push_back(dir + "/airway/airway_0" + std::to_string(n) + ".ply");
+    core::writeSurface(d.airwaySurfaces.back(), box);
+  }
+  d.airwayAreaFunction = dir + "/airway/area_function.csv";
+  core::writeFileAtomic(d.airwayAreaFunction, "# order: lips-first\ntime_s,area_1_mm2,section_length_mm\n0,300,8\n0.04,290,8\n");
+  core::writeDatasetManifest(d, dir);
+  const core::SpeakerDataset r = core::readDataset(dir);
+  ASSERT_EQ(r.airwaySurfaces.size(), 2u);
+  EXPECT_EQ(fs::path(r.airwaySurfaces[1]).filename(), "airway_02.ply");
+  EXPECT_EQ(fs::path(r.airwayAreaFunction).filename(), "area_function.csv");
+  EXPECT_NO_THROW(core::validateDatasetData(r));
+  // One surface per TF, or an error naming the key.
+  nlohmann::json j = nlohmann::json::parse(core::readFileBytes(dir + "/manifest.json"));
+  j["airway"]["surfaces"].erase(1);
+  std::ofstream(dir + "/manifest.json") << j.dump(2);
+  try {
+    core::readDataset(dir);
+    ADD_FAILURE() << "a missing airway surface was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("airway.surfaces"), std::string::npos) << e.what();
+  }
+  // A surface in metres is named with its file.
+  core::writeDatasetManifest(d, dir);
+  core::TriMesh metres = box;
+  metres.scale(1e-3);
+  core::writeSurface(d.airwaySurfaces[1], metres);
+  try {
+    core::validateDatasetData(core::readDataset(dir));
+    ADD_FAILURE() << "an airway surface in metres was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("airway_02.ply"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("millimetres"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }

@@ -11,12 +11,15 @@
 #include "src/core/log.h"
 #include "src/core/model_loader.h"
 #include "src/motion/dataset_motion.h"
+#include "src/motion/tagged_motion.h"
 
 namespace orosim::cli {
 
 Command addMotionCommand(CLI::App& app) {
   struct Opts {
-    std::string speaker, model, out, interpolation = "linear";
+    std::string speaker, model, out, interpolation = "linear", source = "fields", jawBody = "mandible";
+    bool noJaw = false, linearFit = false;
+    int stride = 3;
     int points = 40;
     bool left = false, keyFrames = false;
     double radius = motion::kDefaultAveragingRadiusMm;
@@ -32,6 +35,12 @@ Command addMotionCommand(CLI::App& app) {
   sub->add_option("--radius", o->radius, "Spatial averaging radius, mm (0: trilinear sample)")->capture_default_str();
   sub->add_flag("--key-frames", o->keyFrames, "Keep only the key TFs as measured, interpolate the rest");
   sub->add_option("--interpolation", o->interpolation, "linear or cubic (with --key-frames)")->capture_default_str();
+  sub->add_option("--source", o->source, "fields (the dataset's T(1->n) fields) or tagged (HARP on the tagged slices + demons "
+                                         "on cine + E-IDEA)")->capture_default_str();
+  sub->add_option("--harp-stride", o->stride, "tagged: every N-th HARP pixel per direction into E-IDEA")->capture_default_str();
+  sub->add_flag("--linear-eidea", o->linearFit, "tagged: the linear divergence-free spline instead of the incompressible flow fit");
+  sub->add_flag("--no-jaw", o->noJaw, "No jaw marker targets even when the dataset has lower-lip/chin points");
+  sub->add_option("--jaw-body", o->jawBody, "The model's body whose markers follow the fitted jaw motion")->capture_default_str();
   return {sub, [o]() {
             const core::SpeakerDataset d = core::readDataset(o->speaker);
             core::validateDatasetData(d);
@@ -46,7 +55,28 @@ Command addMotionCommand(CLI::App& app) {
             mo.keyFramesOnly = o->keyFrames;
             if (o->interpolation == "cubic") mo.interpolation = motion::TemporalInterpolation::NotAKnotCubic;
             else if (o->interpolation != "linear") throw InputError("motion: --interpolation '" + o->interpolation + "' (expected linear or cubic)");
-            const motion::DatasetMotion m = motion::datasetMotion(d, tongue, mo);
+            motion::DatasetMotion m;
+            motion::TaggedMotionReport tr;
+            if (o->source == "fields") {
+              m = motion::datasetMotion(d, tongue, mo);
+            } else if (o->source == "tagged") {
+              motion::TaggedMotionOptions to;
+              to.stride = o->stride;
+              to.linear = o->linearFit;
+              m = motion::datasetTaggedMotion(d, tongue, mo, to, &tr);
+            } else {
+              throw InputError("motion: --source '" + o->source + "' (expected fields or tagged)");
+            }
+            // Jaw: the rigid motion fitted to the lower-lip/chin points moves the model's markers.
+            motion::JawMotion jaw;
+            if (!o->noJaw && !d.jawPoints.empty()) {
+              const core::BodySpec* body = L.spec.body(o->jawBody);
+              if (!body) throw InputError(o->model + ": no body '" + o->jawBody + "' for the jaw markers (--jaw-body)");
+              std::vector<motion::ControlPoint> markers;
+              for (const core::MarkerSpec& mk : body->markers) markers.push_back({mk.name, mk.position * 1e3, -1});
+              jaw = motion::datasetJawMotion(d, markers, mo);
+              m.trajectories = motion::combineTrajectories(m.trajectories, jaw.markers);
+            }
             core::StagedDirectory out(o->out, "summary.json", "motion");
             motion::writeTrajectories(out.file("targets.csv"), m.trajectories, {"tongue control points from " + d.manifest});
             core::CsvTable cp;
@@ -61,6 +91,17 @@ Command addMotionCommand(CLI::App& app) {
             s["points"] = m.points.size();
             s["averaging_radius_mm"] = o->radius;
             s["key_frames_only"] = o->keyFrames;
+            s["source"] = o->source;
+            if (o->source == "tagged") {
+              s["tagged"] = {{"slices", tr.slices}, {"tagged_frames", tr.taggedFrames}, {"harp_samples", tr.harpSamples},
+                             {"surface_samples", tr.surfaceSamples}, {"flow_iterations", tr.flowIterations},
+                             {"demons_error_ratio", tr.demonsError}, {"seconds", tr.seconds}};
+            }
+            if (!jaw.markers.names.empty()) {
+              std::vector<double> rms;
+              for (const auto& f : jaw.poses) rms.push_back(f.rmsResidual);
+              s["jaw"] = {{"points", jaw.points}, {"markers", jaw.markers.names}, {"fit_rms_mm", rms}};
+            }
             core::writeFileAtomic(out.file("summary.json"), s.dump(2) + "\n");
             out.commit();
             core::logInfo() << "motion: " << m.points.size() << " control points over " << d.numFrames() << " TFs written to " << o->out;

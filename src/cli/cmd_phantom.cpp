@@ -32,13 +32,22 @@ Command addPhantomCommand(CLI::App& app) {
   sub->add_option("--motion-noise", o->motionNoise, "Gaussian noise on the displacement fields, mm (default 0.3)");
   sub->add_option("--surface-noise", o->surfaceNoise, "Segmentation noise on the tongue surface, mm (default 0.2)");
   sub->add_flag("--no-cine", o->noCine, "Skip the cine volumes");
+  // Speaker warp, tagged slices (src/phantom/warp.h, tagged.h).
+  auto warp = std::make_shared<double>(-1);
+  auto noTagged = std::make_shared<bool>(false);
+  auto subframes = std::make_shared<int>(0);
+  auto taggedNoise = std::make_shared<double>(-1);
+  sub->add_option("--warp", *warp, "Largest displacement of the smooth random anatomy warp, mm (default 2.5; 0: none)");
+  sub->add_flag("--no-tagged", *noTagged, "Skip the SPAMM-tagged slices");
+  sub->add_option("--tagged-subframes", *subframes, "Tagged frames per TF interval (default: the preset's; must divide the truth steps per TF)");
+  sub->add_option("--tagged-noise", *taggedNoise, "Rician noise of the tagged slices relative to tissue (default 0.05)");
   // Airway-side effect (airway_truth.h): lips, velum or any of the 20 planes narrowed in the truth airway.
   auto narrowing = std::make_shared<std::string>();
   auto lips = std::make_shared<double>(1), velum = std::make_shared<double>(1);
   sub->add_option("--airway-narrowing", *narrowing, "Effect: truth airway area x SCALE at PLANE (1 = lips .. 20): PLANE:SCALE,...");
   sub->add_option("--lip-narrowing", *lips, "Effect: truth airway area x S at the lips (plane 1)");
   sub->add_option("--velum-narrowing", *velum, "Effect: truth airway area x S at the velum (plane 12, the second seed's)");
-  return {sub, [o, narrowing, lips, velum]() {
+  return {sub, [o, narrowing, lips, velum, warp, noTagged, subframes, taggedNoise]() {
             phantom::PhantomOptions p = phantom::phantomPreset(o->preset);
             if (!o->params.empty()) {
               const std::string name = p.anatomy.name;
@@ -57,6 +66,10 @@ Command addPhantomCommand(CLI::App& app) {
             if (o->motionNoise >= 0) p.motionNoise = o->motionNoise;
             if (o->surfaceNoise >= 0) p.surfaceNoise = o->surfaceNoise;
             p.cine = !o->noCine;
+            if (*warp >= 0) p.warp.amplitude = *warp;
+            p.tagged.enabled = !*noTagged;
+            if (*subframes > 0) p.tagged.subframes = *subframes;
+            if (*taggedNoise >= 0) p.tagged.noiseSigma = *taggedNoise;
             const phantom::PhantomReport r = phantom::makePhantom(p, o->out);
             core::logInfo() << "phantom " << p.name << " written to " << o->out << ": " << p.utterance.frames << " TFs, "
                             << r.steps << " truth steps on " << r.truthElements << " elements, max displacement "

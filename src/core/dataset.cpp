@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "src/core/atomic_file.h"
+#include "src/core/dataset_jaw.h"
+#include "src/core/dataset_tagged.h"
 #include "src/core/error.h"
 #include "src/core/io_surface.h"
 #include "src/core/nifti.h"
@@ -115,7 +117,15 @@ SpeakerDataset readDataset(const std::string& dir) {
     if (static_cast<int>(d.cineVolumes.size()) != d.numFrames())
       fail(m, "cine.volumes", "lists " + std::to_string(d.cineVolumes.size()) + " volumes but the dataset has " +
                                   std::to_string(d.numFrames()) + " TFs");
+    if (j["cine"].contains("isotropic")) {
+      d.cineIsotropic = fileList(dir, j["cine"]["isotropic"], m, "cine.isotropic");
+      if (static_cast<int>(d.cineIsotropic.size()) != d.numFrames())
+        fail(m, "cine.isotropic", "lists " + std::to_string(d.cineIsotropic.size()) + " volumes but the dataset has " +
+                                      std::to_string(d.numFrames()) + " TFs");
+    }
   }
+  if (j.contains("tagged")) d.tagged = fileIn(dir, j["tagged"], m, "tagged");
+  if (j.contains("jaw_points")) d.jawPoints = fileIn(dir, j["jaw_points"], m, "jaw_points");
   if (j.contains("airway")) {
     d.airwaySurfaces = fileList(dir, member(j["airway"], "surfaces", m, "airway"), m, "airway.surfaces");
     if (static_cast<int>(d.airwaySurfaces.size()) != d.numFrames())
@@ -160,6 +170,13 @@ void validateDatasetData(const SpeakerDataset& d) {
     validateImage(v, d.cineVolumes[n]);
     if (v.ncomp != 1) throw InputError(d.cineVolumes[n] + ": a cine volume must be a scalar image");
   }
+  for (const std::string& path : d.cineIsotropic) {
+    const Image v = readNifti(path);
+    validateImage(v, path);
+    if (v.ncomp != 1) throw InputError(path + ": a cine volume must be a scalar image");
+  }
+  if (!d.tagged.empty()) validateTaggedSeries(readTaggedSeries(d.tagged, d.dir, d.numFrames()));
+  if (!d.jawPoints.empty()) readJawPoints(d.jawPoints, d.numFrames());
   for (std::size_t n = 0; n < d.airwaySurfaces.size(); ++n) {
     const std::string& path = d.airwaySurfaces[n];
     const TriMesh s = readSurface(path);
@@ -188,6 +205,11 @@ void writeDatasetManifest(const SpeakerDataset& d, const std::string& dir) {
   if (!d.motionMask.empty()) j["motion"]["mask"] = relativeTo(dir, d.motionMask);
   if (d.motionNoise >= 0) j["motion"]["noise_mm"] = d.motionNoise;
   if (!cine.empty()) j["cine"]["volumes"] = cine;
+  std::vector<std::string> iso;
+  for (const auto& p : d.cineIsotropic) iso.push_back(relativeTo(dir, p));
+  if (!iso.empty()) j["cine"]["isotropic"] = iso;
+  if (!d.tagged.empty()) j["tagged"] = relativeTo(dir, d.tagged);
+  if (!d.jawPoints.empty()) j["jaw_points"] = relativeTo(dir, d.jawPoints);
   std::vector<std::string> air;
   for (const auto& p : d.airwaySurfaces) air.push_back(relativeTo(dir, p));
   if (!air.empty()) j["airway"]["surfaces"] = air;

@@ -24,6 +24,9 @@ struct SpeakerDataset {
   std::string motionMask;                       // absolute path or ""
   double motionNoise = -1;                      // mm, when the provider states it
   std::vector<std::string> cineVolumes;         // absolute paths, one per TF, or empty
+  std::vector<std::string> cineIsotropic;       // optional: isotropic super-resolution cine volumes, one per TF
+  std::string tagged;                           // optional: tagged-slice description (dataset_tagged.h) or ""
+  std::string jawPoints;                        // optional: lower-lip/chin point trajectories (CSV, mm) or ""
   std::vector<std::string> airwaySurfaces;      // optional: the segmented airway at every TF (mm), or empty
   std::string airwayAreaFunction;               // optional: their area functions (CSV, docs/acoustics.md) or ""
   int numFrames() const { return static_cast<int>(times.size()); }

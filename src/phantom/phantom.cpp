@@ -19,6 +19,7 @@
 #include "src/core/surface_ops.h"
 #include "src/model/coupled_model.h"
 #include "src/phantom/sampling.h"
+#include "src/phantom/speaker_extras.h"
 #include "src/template/generator.h"
 
 namespace orosim::phantom {
@@ -36,6 +37,7 @@ PhantomOptions phantomPreset(const std::string& name) {
     p.tongueWidth = 48;
     p.palateHeight = 0.92;
     o.seed = 11;
+    o.tagged.subframes = 2;
   } else if (name == "b") {
     p.scale = 1.04;
     p.tongueLength = 0.95;
@@ -44,6 +46,7 @@ PhantomOptions phantomPreset(const std::string& name) {
     p.jawWidth = 1.05;
     p.airwayLength = 1.06;
     o.seed = 22;
+    o.tagged.subframes = 2;
   } else if (name == "mini") {
     p.tongueElementsLong = 8;  // every bundle keeps at least one element
     p.tongueElementsRadial = 4;
@@ -56,6 +59,7 @@ PhantomOptions phantomPreset(const std::string& name) {
     o.truthStep = 0.0075;  // 4 steps a TF
     o.motionSpacing = 2.5;
     o.seed = 5;
+    o.tagged.subframes = 4;  // 9 TFs are too coarse for HARP: tagged frames at every truth step
   } else {
     throw InputError("phantom: unknown preset '" + name + "' (expected a, b or mini)");
   }
@@ -78,10 +82,11 @@ void validateOptions(const PhantomOptions& o) {
 }
 
 // The truth model: the speaker's template, refined, with the effects that live in the model.
-tmpl::Template truthTemplate(const PhantomOptions& o) {
+tmpl::Template truthTemplate(const PhantomOptions& o, const SmoothWarp& warp) {
   tmpl::TemplateParams p = o.anatomy;
   p.refine += o.truthRefine;
   tmpl::Template t = tmpl::generateTemplate(p);
+  warpTemplate(t, warp);
   if (o.effects.stiffnessScale != 1)
     for (const char* k : {"C10", "C01", "C20", "bulk_modulus"}) {
       auto& params = t.model.components.at(0).material.params;
@@ -117,7 +122,14 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
   fs::create_directories(out.file("truth"));
   fs::create_directories(out.file("surfaces"));
   fs::create_directories(out.file("motion"));
-  const tmpl::Template t = truthTemplate(o);
+  // The speaker's anatomy: the template's parameters plus a smooth random warp, the same for
+  // the truth (refined) and for truth/speaker_model (the speaker's resolution: what an exact
+  // registration would give the pipeline).
+  tmpl::Template speaker = tmpl::generateTemplate(o.anatomy);
+  const SmoothWarp warp(templateBoxMm(speaker), o.warp, o.seed);
+  warpTemplate(speaker, warp);
+  tmpl::writeTemplate(speaker, out.file("truth/speaker_model"));
+  const tmpl::Template t = truthTemplate(o, warp);
   const std::string modelDir = out.file("truth/model");
   tmpl::writeTemplate(t, modelDir);
   const core::LoadedModel L = core::loadModel((fs::path(modelDir) / "model.json").string());
@@ -136,10 +148,17 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
   auto activationsAt = [&](double time) { return sidedActivations(o.utterance, names, o.effects.asymmetry, time); };
 
   PhantomReport rep;
+  rep.warpMaxDisplacement = warp.maxDisplacement();
+  rep.warpMaxGradient = warp.maxGradientNorm();
   const std::vector<double> rest(names.size(), 0.0);
+  const bool hasMandible = L.spec.body("mandible") && !L.spec.body("mandible")->fixed;
   const double period = o.utterance.framePeriod;
   const int perFrame = std::max(1, static_cast<int>(std::lround(period / o.truthStep)));
   const double h = period / perFrame;
+  if (o.tagged.enabled && (o.tagged.subframes < 1 || perFrame % o.tagged.subframes != 0))
+    throw InputError("phantom: tagged sub-frames (" + std::to_string(o.tagged.subframes) + ") must divide the truth's " +
+                     std::to_string(perFrame) + " steps per TF");
+  const int stepsPerTagged = o.tagged.enabled ? perFrame / o.tagged.subframes : perFrame;
   if (g.norm() > 0 && o.settleTime > 0) {
     const int n = static_cast<int>(std::ceil(o.settleTime / h));
     for (int i = 0; i < n; ++i, ++rep.steps) m.step(h, rest);
@@ -147,9 +166,32 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
   const double t0 = m.time();
   const core::VolumeMesh& mesh = L.components.at(m.tongueName());
   std::vector<std::vector<Vec3>> frames;       // tongue nodes per TF, mm
+  std::vector<std::vector<Vec3>> taggedFrames;  // tongue nodes per tagged frame, mm
+  std::vector<double> taggedTimes;
+  std::vector<int> tfTagged;
+  std::vector<Eigen::Isometry3d> mandible;     // mandible motion from its rest pose per TF, mm
   std::vector<std::vector<double>> acts, bodies;
+  auto recordTagged = [&]() {
+    taggedFrames.push_back(nodesMm(m.solver().positions()));
+    taggedTimes.push_back(m.time() - t0);
+  };
   auto record = [&]() {
     frames.push_back(nodesMm(m.solver().positions()));
+    tfTagged.push_back(static_cast<int>(taggedFrames.size()) - 1);
+    // A body's frame is at its centre of mass with the world's axes at rest (bodies/), so the
+    // motion from rest is pose * rest^-1. (Calling bodyPose before the first step broke the
+    // coupling's first step here: poses are read only after steps.)
+    SimTK::Transform X;
+    if (hasMandible) {
+      const Vec3 com = L.spec.body("mandible")->com;
+      X = m.bodyPose("mandible") * ~SimTK::Transform(SimTK::Vec3(com[0], com[1], com[2]));
+    }
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) T.linear()(r, c) = X.R()[r][c];
+      T.translation()[r] = X.p()[r] * 1e3;
+    }
+    mandible.push_back(T);
     std::vector<double> a{m.time() - t0};
     for (double v : m.activations()) a.push_back(v);
     acts.push_back(a);
@@ -163,11 +205,13 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
     }
     bodies.push_back(b);
   };
+  recordTagged();
   record();
   for (int tf = 2; tf <= o.utterance.frames; ++tf) {
     for (int i = 1; i <= perFrame; ++i, ++rep.steps) {
       const double tEnd = m.time() - t0 + h;
       m.step(h, activationsAt(tEnd));
+      if (i % stepsPerTagged == 0) recordTagged();
     }
     record();
     core::logInfo() << "phantom " << o.name << ": TF " << tf << "/" << o.utterance.frames;
@@ -254,6 +298,8 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
     }
   }
 
+  writeSpeakerExtras(o, mesh, frames, taggedFrames, taggedTimes, tfTagged, mandible, toMm(t.surfaces.at("mandible")), out, d, rep);
+
   // The cine airway at every TF and its area functions (airway_truth.h), dataset and truth.
   const nlohmann::json airwayTruth = writeAirwayTruth({t, mesh, frames, o.utterance, o.effects.airwayNarrowing, o.surfaceNoise, o.seed}, out, d);
 
@@ -274,7 +320,9 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
   at.rows = acts;
   core::writeCsv(out.file("truth/activations.csv"), at);
   core::CsvTable bt;
-  bt.comments = {"body poses at each TF: origin (mm) and body-fixed XYZ angles (rad) relative to the rest posture", "unit: mm"};
+  bt.comments = {"body poses at each TF: frame origin (mm; at rest the centre of mass) and body-fixed XYZ angles (rad) from the rest "
+                 "orientation (the world's axes)",
+                 "unit: mm"};
   bt.columns = {"time_s"};
   for (const core::BodySpec& bs : L.spec.bodies)
     if (!bs.fixed)
@@ -296,6 +344,13 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
   j["max_displacement_mm"] = rep.maxDisplacement;
   j["effects"]["airway_narrowing"] = airwayTruth.at("narrowing");
   j["airway"] = airwayTruth;
+  j["warp"] = {{"amplitude_mm", o.warp.amplitude}, {"width_mm", o.warp.width}, {"bumps", o.warp.bumps},
+               {"max_displacement_mm", rep.warpMaxDisplacement}, {"max_gradient", rep.warpMaxGradient}};
+  j["speaker_model"] = "truth/speaker_model/model.json";
+  if (o.tagged.enabled)
+    j["tagged"] = {{"frames", rep.tagged.frames}, {"subframes_per_tf", o.tagged.subframes}, {"slices", rep.tagged.slices},
+                   {"noise_sigma", o.tagged.noiseSigma}, {"seconds", rep.tagged.seconds}};
+  j["jaw_points"] = {{"count", o.jawPointCount}, {"noise_mm", o.jawNoise}};
   core::writeFileAtomic(out.file("truth/phantom.json"), j.dump(2) + "\n");
   // The manifest last: a directory with a manifest is complete.
   writeDatasetManifest(d, out.path());

@@ -12,7 +12,9 @@
 
 #include "src/core/mesh.h"
 #include "src/phantom/airway_truth.h"
+#include "src/phantom/tagged.h"
 #include "src/phantom/utterance.h"
+#include "src/phantom/warp.h"
 #include "src/template/params.h"
 
 namespace orosim::phantom {
@@ -44,6 +46,12 @@ struct PhantomOptions {
   double boneMissing = 0.4;      // fraction of each bone surface not segmented
   double boneOutliers = 0.1;     // outliers, as a fraction of the kept points
   double boneNoise = 0.3;        // mm
+  WarpOptions warp;              // smooth random warp of the anatomy (seeded by `seed`; amplitude 0: none)
+  TaggedOptions tagged;          // SPAMM-tagged slices (tagged.h)
+  bool cineIsotropic = true;     // also the isotropic super-resolution cine volumes
+  double cineIsotropicSpacing = 1.875;  // mm
+  int jawPointCount = 20;        // lower-lip/chin points moving with the mandible (0: none)
+  double jawNoise = 0.3;         // mm, Gaussian per coordinate on their tracked positions
 };
 
 // Presets: "a" and "b" (two speakers of different anatomy, full resolution, 26 TFs) and
@@ -54,6 +62,8 @@ struct PhantomReport {
   int steps = 0;
   int truthNodes = 0, truthElements = 0;
   double maxDisplacement = 0;  // mm, largest tongue node displacement from TF 1 over the TFs
+  double warpMaxDisplacement = 0, warpMaxGradient = 0;  // mm, and ||grad w||
+  TaggedReport tagged;
   double wallSeconds = 0;
 };
 

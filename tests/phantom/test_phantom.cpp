@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <cmath>
@@ -22,6 +23,7 @@
 #include "src/core/surface_ops.h"
 #include "src/core/text_input.h"
 #include "src/phantom/phantom.h"
+#include "tests/phantom/phantom_tagged_checks.h"
 
 using namespace orosim;
 namespace fs = std::filesystem;
@@ -30,6 +32,9 @@ namespace {
 
 const std::string& miniDir() {
   static const std::string dir = [] {
+    // Developers: OROSIM_TEST_MINI_PHANTOM=DIR reuses a phantom made with --motion-noise 0 and
+    // cine noise 0 instead of generating one (about a minute).
+    if (const char* reuse = std::getenv("OROSIM_TEST_MINI_PHANTOM")) return std::string(reuse);
     const std::string d = (fs::temp_directory_path() / "orosim_phantom_mini").string();
     phantom::PhantomOptions o = phantom::phantomPreset("mini");
     o.motionNoise = 0;  // the checks below compare with the truth
@@ -169,6 +174,22 @@ TEST(Phantom, MiniSpeakerEndToEnd) {
   {
     SCOPED_TRACE("activations");
     checkTruthActivationsFollowTheUtterance();
+  }
+  {
+    SCOPED_TRACE("tagged slices and HARP");
+    phantomtest::checkTaggedSlicesGiveTheTruthInPlaneMotion(miniDir());
+  }
+  {
+    SCOPED_TRACE("isotropic cine and demons");
+    phantomtest::checkIsotropicCineAndDemonsSurfaceMotion(miniDir());
+  }
+  {
+    SCOPED_TRACE("E-IDEA field");
+    phantomtest::checkTaggedPipelineFieldIsAccurateAndIncompressible(miniDir());
+  }
+  {
+    SCOPED_TRACE("jaw points");
+    phantomtest::checkJawPointsGiveTheMandiblePose(miniDir());
   }
 }
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "src/airway/area_function.h"
+#include "src/airway/default_skin.h"
 #include "src/core/atomic_file.h"
 #include "src/core/dataset.h"
 #include "src/core/error.h"
@@ -215,4 +216,43 @@ TEST(AirwayTruth, DatasetListsTheAirwayPerTfAndChecksIt) {
     EXPECT_NE(std::string(e.what()).find("millimetres"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
+}
+
+TEST(AirwayTruth, TheModelsSkinAndTheCineTruthSeeTheSameTongueMotion) {
+  // Second method: the model's skinned airway (src/airway, default weights) driven by the same
+  // tongue translations. The two constructions share nothing but the rest geometry; over the
+  // oral tongue both move the floor with the tongue and keep the roof, so the area changes
+  // agree in sign and order (within a factor 3), and at rest they coincide. Measured: the
+X
+  // follows with the fall-off over 8 mm from the current tongue, less on the way down
+  // (+22..27, 0.45-0.69 of the skin's) than up (-29..-40, 0.67-0.95): a difference between
+  // the model's airway and the measured one that the model cannot absorb, as with real data.
+  const Mini& M = mini();
+  const AirwayTruthBuilder b(M.airwayMm, M.t.tongue, M.restNodes, AirwayTruthOptions{});
+  airway::SkinMesh skin = airway::makeAirwaySkin(M.t.surfaces.at("airway"), M.t.tongue, M.t.surfaces);
+  const int tongue = skin.master("tongue");
+  auto skinAreas = [&](const Vec3& dMm) {
+    std::vector<Vec3> x = M.t.tongue.nodes;
+    for (Vec3& p : x) p += dMm * 1e-3;
+    skin.setFeNodes(tongue, x);
+    skin.update();
+    std::vector<double> a;
+    for (const airway::CrossSection& c : airway::crossSections(skin.surface(), M.t.centreline, 20)) a.push_back(c.area * 1e6);
+    return a;
+  };
+  const std::vector<double> s0 = skinAreas(Vec3::Zero()), sDown = skinAreas(Vec3(0, 0, -2)), sUp = skinAreas(Vec3(0, 0, 2));
+  const std::vector<double> t0 = areasOnTemplatePlanes(b.surface(M.restNodes, 0.0), M.t);
+  const std::vector<double> tDown = areasOnTemplatePlanes(b.surface(M.moved(Vec3(0, 0, -2)), 0.0), M.t);
+  const std::vector<double> tUp = areasOnTemplatePlanes(b.surface(M.moved(Vec3(0, 0, 2)), 0.0), M.t);
+  for (int j = 2; j < 8; ++j) {
+    const double ds = sDown[j] - s0[j], dt = tDown[j] - t0[j], us = sUp[j] - s0[j], ut = tUp[j] - t0[j];
+    std::printf("plane %d: tongue 2 mm down: skin %+.1f, cine truth %+.1f mm^2; 2 mm up: skin %+.1f, truth %+.1f mm^2\n", j + 1, ds, dt, us, ut);
+    EXPECT_NEAR(t0[j] / s0[j], 1.0, 0.01) << "plane " << j + 1;
+    EXPECT_GT(ds, 0.0) << "plane " << j + 1;
+    EXPECT_LT(us, 0.0) << "plane " << j + 1;
+    EXPECT_GT(dt / ds, 1 / 3.0) << "plane " << j + 1;
+    EXPECT_LT(dt / ds, 3.0) << "plane " << j + 1;
+    EXPECT_GT(ut / us, 1 / 3.0) << "plane " << j + 1;
+    EXPECT_LT(ut / us, 3.0) << "plane " << j + 1;
+  }
 }

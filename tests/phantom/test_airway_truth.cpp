@@ -223,7 +223,7 @@ TEST(AirwayTruth, TheModelsSkinAndTheCineTruthSeeTheSameTongueMotion) {
   // tongue translations. The two constructions share nothing but the rest geometry; over the
   // oral tongue both move the floor with the tongue and keep the roof, so the area changes
   // agree in sign and order (within a factor 3), and at rest they coincide. Measured: the
-X
+  // skin's vertices on the tongue move fully with it (+-30..57 mm^2 for 2 mm), the truth's air
   // follows with the fall-off over 8 mm from the current tongue, less on the way down
   // (+22..27, 0.45-0.69 of the skin's) than up (-29..-40, 0.67-0.95): a difference between
   // the model's airway and the measured one that the model cannot absorb, as with real data.

@@ -70,6 +70,10 @@ class KnownWarp : public ::testing::Test {
     delete result_, delete speaker_, delete warp_;
     result_ = nullptr, speaker_ = nullptr, warp_ = nullptr;
   }
+  static void SurfacesAreRecoveredWithinAThirdOfAMillimetre();
+  static void MeshQualityIsKeptAndNothingInverts();
+  static void FunctionalityFollowsTheWarp();
+  static void EveryFunctionalEntitySurvivesOnDiskAndTheModelSimulates();
   static Vec3 truth(const Vec3& pSI) { return kScale * (*warp_)(1000 * pSI) / 1000; }  // m -> m
   static constexpr double kScale = 1.04;
   static GaussianWarp* warp_;
@@ -80,7 +84,7 @@ GaussianWarp* KnownWarp::warp_ = nullptr;
 Warped* KnownWarp::speaker_ = nullptr;
 SpeakerRegistrationResult* KnownWarp::result_ = nullptr;
 
-TEST_F(KnownWarp, SurfacesAreRecoveredWithinAThirdOfAMillimetre) {
+void KnownWarp::SurfacesAreRecoveredWithinAThirdOfAMillimetre() {
   const core::LoadedModel& m = result_->model;
   const core::LoadedModel& t = testing::checkedInTemplate();
   testing::printSeedComparison();
@@ -107,7 +111,7 @@ TEST_F(KnownWarp, SurfacesAreRecoveredWithinAThirdOfAMillimetre) {
   }
 }
 
-TEST_F(KnownWarp, MeshQualityIsKeptAndNothingInverts) {
+void KnownWarp::MeshQualityIsKeptAndNothingInverts() {
   const auto& hs = result_->report.quality.at("tongue");
   ASSERT_EQ(hs.size(), 3u);
   EXPECT_EQ(hs.back().inverted, 0);
@@ -119,7 +123,7 @@ TEST_F(KnownWarp, MeshQualityIsKeptAndNothingInverts) {
   EXPECT_NEAR(q.shape.mean, hs.back().mean, 1e-12);
 }
 
-TEST_F(KnownWarp, FunctionalityFollowsTheWarp) {
+void KnownWarp::FunctionalityFollowsTheWarp() {
   const core::LoadedModel& t = testing::checkedInTemplate();
   const core::LoadedModel& m = result_->model;
   // Muscle attachment points (point-to-point muscles) against the warp of the template's.
@@ -210,7 +214,7 @@ TEST_F(KnownWarp, FunctionalityFollowsTheWarp) {
   EXPECT_LT(csum / t.centreline.size(), 1.0);
 }
 
-TEST_F(KnownWarp, EveryFunctionalEntitySurvivesOnDiskAndTheModelSimulates) {
+void KnownWarp::EveryFunctionalEntitySurvivesOnDiskAndTheModelSimulates() {
   const core::LoadedModel& t = testing::checkedInTemplate();
   const core::LoadedModel& m = result_->model;
   const std::string dir = (std::filesystem::temp_directory_path() / "orosim_reg_test_written").string();
@@ -277,6 +281,27 @@ TEST_F(KnownWarp, EveryFunctionalEntitySurvivesOnDiskAndTheModelSimulates) {
   EXPECT_LT(cReg, 1e-9);
   EXPECT_GT(moveReg, 0.5 * moveTpl);
   EXPECT_LT(moveReg, 2.0 * moveTpl);
+}
+
+// One test for all checks: under ctest every test is its own process, and the registration
+// in SetUpTestSuite (about 30 s) would run once per test.
+TEST_F(KnownWarp, RecoveredQualityKeptFunctionalityCompleteAndSimulates) {
+  {
+    SCOPED_TRACE("SurfacesAreRecoveredWithinAThirdOfAMillimetre");
+    SurfacesAreRecoveredWithinAThirdOfAMillimetre();
+  }
+  {
+    SCOPED_TRACE("MeshQualityIsKeptAndNothingInverts");
+    MeshQualityIsKeptAndNothingInverts();
+  }
+  {
+    SCOPED_TRACE("FunctionalityFollowsTheWarp");
+    FunctionalityFollowsTheWarp();
+  }
+  {
+    SCOPED_TRACE("EveryFunctionalEntitySurvivesOnDiskAndTheModelSimulates");
+    EveryFunctionalEntitySurvivesOnDiskAndTheModelSimulates();
+  }
 }
 
 }  // namespace

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
     cs.solver = solver;
     inverse::InverseController c(m, std::move(targets), traj, cs);
     double fwd = 0, lin = 0, qp = 0, worst = 0;
-    int its = 0, facs = 0;
+    int its = 0, facs = 0, lins = 0, solves = 0;
     const auto t0 = Clock::now();
     for (int i = 0; i < steps; ++i) {
       const inverse::ControllerStep s = c.step(h);
@@ -71,16 +71,22 @@ int main(int argc, char** argv) {
       qp += s.qpSeconds;
       its += s.iterations;
       facs += s.factorizations;
+      lins += s.linearisations;
+      solves += s.qpSolves;
       worst = std::max(worst, s.trackingError);
     }
     const double wall = since(t0);
-    const int qps = its - steps > 0 ? its - steps : 1;
+    const int qps = solves > 0 ? solves : 1;
     std::printf("%-6s: %.2f s wall for %.2f s (%.1f s per simulated s; target 15 s: ratio %.2f); per step %.2f forward steps "
                 "(= %.2f baseline), %.1f factorisations; forward %.0f %%, linearisation %.0f %%, QP %.2f %% (%.3f ms per "
                 "solve); worst RMS tracking error %.3f mm\n",
                 solver == inverse::QpSolver::Ipopt ? "Ipopt" : "box-QP", wall, seconds, wall / seconds, wall / seconds / 15.0,
                 double(its) / steps, wall / steps / forwardBaseline, double(facs) / steps, 100 * fwd / wall, 100 * lin / wall,
                 100 * qp / wall, qp / qps * 1e3, worst * 1e3);
+    std::printf("        per step: forward %.0f ms (%.2f steps), linearisation %.0f ms (%.2f H evaluations, %.0f ms each), QP %.2f ms "
+                "(%.2f solves), other %.0f ms; factorisations %.1f\n",
+                fwd / steps * 1e3, double(its) / steps, lin / steps * 1e3, double(lins) / steps, lin / std::max(1, lins) * 1e3,
+                qp / steps * 1e3, double(solves) / steps, (wall - fwd - lin - qp) / steps * 1e3, double(facs) / steps);
   }
   return 0;
 }

@@ -134,9 +134,12 @@ ControllerStep InverseController::step(double h) {
         out.factorizations += m_.step(h, act).factorizations;
         break;
       } catch (const NumericalError&) {
-        if (k >= s_.maxBacktracks) throw;
+        if (k > s_.maxBacktracks || act == safe) throw;
         m_.restore(start);
-        for (std::size_t i = 0; i < act.size(); ++i) act[i] = 0.5 * (act[i] + safe[i]);
+        if (k == s_.maxBacktracks)
+          act = safe;  // last resort: the activations known to step from this start
+        else
+          for (std::size_t i = 0; i < act.size(); ++i) act[i] = 0.5 * (act[i] + safe[i]);
         ++out.backtracks;
       }
     }

@@ -23,6 +23,16 @@ QpSolve QpBackend::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, con
   } else {
     if (!ipopt) ipopt = std::make_unique<IpoptQpSolver>();
     out.result = ipopt->solve(qp, a0);
+    if (polishIpopt) {
+      // Crossover: the interior point stops a few 1e-6 inside nearly degenerate bounds
+      // (relative projected gradient up to ~1e-5 measured); the primal active-set method from
+      // Ipopt's point lands on the exact face minimiser (usually in one or two iterations).
+      const std::string status = out.result.status;
+      const int its = out.result.iterations;
+      out.result = solveBoxQpActiveSet(qp, out.result.a);
+      out.result.status = status + " + active-set polish";
+      out.result.iterations += its;
+    }
   }
   return out;
 }

@@ -22,6 +22,7 @@ struct QpBackend {
   std::unique_ptr<IpoptQpSolver> ipopt;
   std::unique_ptr<ProjectedNewtonQpSolver> boxqp;
   double trustRadius = 0;  // > 0: each activation moves at most this far from a0 per solve
+  bool polishIpopt = true;  // finish Ipopt's answer with the active-set method (exact KKT)
   // H: target-velocity response (m x n); b: velocity to supply; w: per-row weights; p: the
   // weights (normalisation is set here: ResponseNorm).
   QpSolve solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, const Eigen::VectorXd& w, TrackingQpParams p,

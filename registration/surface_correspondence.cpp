@@ -102,8 +102,14 @@ std::vector<SurfaceConstraint> findCorrespondences(const core::TriMesh& current,
   }
   if (o.symmetric) {
     const core::TriangleTree tree(current);
-    bwd.reserve(target.mesh().vertices.size());
-    for (std::size_t j = 0; j < target.mesh().vertices.size(); ++j) {
+    const std::size_t nt = target.mesh().vertices.size();
+    std::size_t stride = 1;
+    if (o.maxBackwardPerVertex > 0) {
+      const double cap = o.maxBackwardPerVertex * static_cast<double>(current.vertices.size());
+      if (static_cast<double>(nt) > cap) stride = static_cast<std::size_t>(std::ceil(static_cast<double>(nt) / cap));
+    }
+    bwd.reserve(nt / stride + 1);
+    for (std::size_t j = 0; j < nt; j += stride) {
       const Vec3& q = target.mesh().vertices[j];
       const auto h = tree.nearest(q);
       const auto& f = current.faces[h.face];

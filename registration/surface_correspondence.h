@@ -34,6 +34,10 @@ struct CorrespondenceOptions {
   double rejectFactor = 3.0;       // k: distance > k * median is rejected (<= 0: keep all)
   double rejectFloor = -1;         // never reject closer pairs (input unit; < 0: 2 x mean edge)
   double maxNormalAngleDeg = 60;   // >= 180: no normal test
+  // Backward pairs from at most this many target vertices per template vertex (a regular
+  // stride through a much denser target, e.g. a 54k-vertex segmented airway against the
+  // template's 4k); <= 0: every target vertex.
+  double maxBackwardPerVertex = 2.0;
 };
 
 struct CorrespondenceStats {

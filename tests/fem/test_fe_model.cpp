@@ -49,6 +49,17 @@ Vector randomConfiguration(const FeModel& m, double amp, unsigned seed) {
   return x;
 }
 
+// One bundle over every element, all with the same oblique fibre.
+void addUniformBundle(FeModel& m) {
+  FeBundle b;
+  b.name = "fibres";
+  for (int e = 0; e < static_cast<int>(m.mesh().cells.size()); ++e) {
+    b.elements.push_back(e);
+    b.fibres.push_back(Vec3(1, 0.3, 0.2).normalized());
+  }
+  m.addBundle(b);
+}
+
 }  // namespace
 
 TEST(FeTangent, MatchesFiniteDifferencesForEveryElementAndMaterial) {
@@ -61,13 +72,7 @@ TEST(FeTangent, MatchesFiniteDifferencesForEveryElementAndMaterial) {
       core::VolumeMesh mesh = block(1, 1, 1, Vec3(0.01, 0.012, 0.009), t);
       mesh.nodes[0] += Vec3(0.001, -0.0005, 0.0007);  // distorted
       FeModel m(mesh, c.material(), std::make_unique<BlemkerMuscle>(), s);
-      FeBundle b;
-      b.name = "fibres";
-      for (int e = 0; e < static_cast<int>(mesh.cells.size()); ++e) {
-        b.elements.push_back(e);
-        b.fibres.push_back(Vec3(1, 0.3, 0.2).normalized());
-      }
-      m.addBundle(b);
+      addUniformBundle(m);
       m.setActivation(0, 0.6);
       if (c.inc == Incompressibility::Hard) m.setPressureMultipliers(std::vector<double>(mesh.cells.size(), 250.0));
       const Vector x = randomConfiguration(m, 4e-4, 7);
@@ -306,13 +311,7 @@ TEST(FeViscousDamping, EqualsTheRestTangentStaysSemiDefiniteIgnoresRigidMotionAn
       core::VolumeMesh mesh = block(2, 1, 1, Vec3(0.02, 0.012, 0.009), t);
       mesh.nodes[0] += Vec3(0.001, -0.0005, 0.0007);
       FeModel m(mesh, c.material(), std::make_unique<BlemkerMuscle>(), s);
-      FeBundle b;
-      b.name = "fibres";
-      for (int e = 0; e < static_cast<int>(mesh.cells.size()); ++e) {
-        b.elements.push_back(e);
-        b.fibres.push_back(Vec3(1, 0.3, 0.2).normalized());
-      }
-      m.addBundle(b);
+      addUniformBundle(m);
       const std::string what = std::string(core::cellTypeName(t)) + " " + c.name;
       // 1. At rest: D = K of the matrix material (a model without fibres: the Blemker passive
       // fibre tangent jumps at stretch 1, where round-off decides the side).

@@ -479,6 +479,11 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
   Vector Fn;
   const FeSettings& fs = model_.settings();
   if (Kn_.nonZeros() != model_.pattern().nonZeros()) Kn_ = model_.pattern();
+  const auto zeroDamping = [&] {  // no damping matrix in this step (static, or beta = 0)
+    if (Dn_.nonZeros() != model_.pattern().nonZeros()) Dn_ = model_.pattern();
+    std::fill(Dn_.valuePtr(), Dn_.valuePtr() + Dn_.nonZeros(), 0.0);
+    DnX_.resize(0);
+  };
   if (kind == Kind::Trap || (kind == Kind::BE && fs.stiffnessDamping != 0)) {
     // Force and tangent at the start of the step: those of the last converged solve when it
     // ended here (the activations of the previous step, i.e. the state at t_n), else
@@ -495,24 +500,24 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
       // D(x_n) with the activations of the state at t_n (those of the step that ended there,
       // as K(x_n) above), so that the step's response to new activations is exactly what the
       // linearisation (one back-solve per exciter) gives. Kept while steps restart from x_n.
-      if (DnX_.size() == xn.size() && DnX_ == xn && Dn_.nonZeros() == model_.pattern().nonZeros()) {
-        // the same start as the last step attempt
-      } else if (lastDX_.size() == xn.size() && lastDX_ == xn && lastD_.nonZeros() == model_.pattern().nonZeros()) {
-        Dn_ = lastD_;
-      } else {
-        model_.assembleViscous(xn, &Dn_);
+      const auto at = [&](const Vector& where, const SparseMatrix& D) {
+        return where.size() == xn.size() && where == xn && D.nonZeros() == model_.pattern().nonZeros();
+      };
+      if (!at(DnX_, Dn_)) {
+        if (at(lastDX_, lastD_))
+          Dn_ = lastD_;
+        else
+          model_.assembleViscous(xn, &Dn_);
+        DnX_ = xn;
       }
-      DnX_ = xn;
     } else {
-      if (Dn_.nonZeros() != model_.pattern().nonZeros()) Dn_ = model_.pattern();
-      std::fill(Dn_.valuePtr(), Dn_.valuePtr() + Dn_.nonZeros(), 0.0);
+      zeroDamping();
     }
     if (kind == Kind::Trap)
       Fn = model_.gravityForce() + fext_ - f - fs.massDamping * (model_.massMatrix() * vn) - fs.stiffnessDamping * (Dn_ * vn);
   } else {
     std::fill(Kn_.valuePtr(), Kn_.valuePtr() + Kn_.nonZeros(), 0.0);
-    if (Dn_.nonZeros() != model_.pattern().nonZeros()) Dn_ = model_.pattern();
-    std::fill(Dn_.valuePtr(), Dn_.valuePtr() + Dn_.nonZeros(), 0.0);
+    zeroDamping();
   }
   SolveStats total;
   const bool hard = model_.settings().incompressibility == Incompressibility::Hard;

@@ -1,6 +1,7 @@
 #include "fem/fe_model.h"
 
 #include <Eigen/LU>
+#include <type_traits>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -379,39 +380,40 @@ void FeModel::elementViscous(int e, const Vector& x, Eigen::Matrix<double, 3 * N
   if (split) Ce.noalias() += (kappa / v) * dv * dv.transpose();
 }
 
-void FeModel::assembleViscous(const Vector& x, SparseMatrix* C) const {
+// Checks x, zeroes the matrix on the global pattern, and calls body(e, N) for every element
+// with its node count N as a compile-time constant.
+template <class Body>
+void FeModel::forEachElement(const Vector& x, SparseMatrix* K, Body&& body) const {
   if (x.size() != numDofs()) throw InputError("FE model: position vector of size " + std::to_string(x.size()) + ", expected " + std::to_string(numDofs()));
-  if (C->nonZeros() != pattern_.nonZeros() || C->rows() != numDofs()) *C = pattern_;
-  std::fill(C->valuePtr(), C->valuePtr() + C->nonZeros(), 0.0);
+  if (K) {
+    if (K->nonZeros() != pattern_.nonZeros() || K->rows() != numDofs()) *K = pattern_;
+    std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), 0.0);
+  }
   for (int e = 0; e < static_cast<int>(mesh_.cells.size()); ++e) {
     switch (mesh_.cells[e].size()) {
-      case 8: { Eigen::Matrix<double, 24, 24> Ce; elementViscous<8>(e, x, Ce); scatterAdd(e, Ce.data(), 24, C); break; }
-      case 4: { Eigen::Matrix<double, 12, 12> Ce; elementViscous<4>(e, x, Ce); scatterAdd(e, Ce.data(), 12, C); break; }
-      case 6: { Eigen::Matrix<double, 18, 18> Ce; elementViscous<6>(e, x, Ce); scatterAdd(e, Ce.data(), 18, C); break; }
-      case 5: { Eigen::Matrix<double, 15, 15> Ce; elementViscous<5>(e, x, Ce); scatterAdd(e, Ce.data(), 15, C); break; }
+      case 8: body(e, std::integral_constant<int, 8>{}); break;
+      case 4: body(e, std::integral_constant<int, 4>{}); break;
+      case 6: body(e, std::integral_constant<int, 6>{}); break;
+      case 5: body(e, std::integral_constant<int, 5>{}); break;
       default: throw InputError("FE model: unsupported element size " + std::to_string(mesh_.cells[e].size()));
     }
   }
 }
 
+void FeModel::assembleViscous(const Vector& x, SparseMatrix* C) const {
+  forEachElement(x, C, [&](int e, auto n) {
+    constexpr int N = decltype(n)::value;
+    Eigen::Matrix<double, 3 * N, 3 * N> Ce;
+    elementViscous<N>(e, x, Ce);
+    scatterAdd(e, Ce.data(), 3 * N, C);
+  });
+}
+
 double FeModel::assemble(const Vector& x, Vector* f, SparseMatrix* K) const {
-  if (x.size() != numDofs()) throw InputError("FE model: position vector of size " + std::to_string(x.size()) + ", expected " + std::to_string(numDofs()));
   if (f) f->setZero(numDofs());
-  if (K) {
-    if (K->nonZeros() != pattern_.nonZeros() || K->rows() != numDofs()) *K = pattern_;
-    std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), 0.0);
-  }
   const auto start = std::chrono::steady_clock::now();
   double energy = 0;
-  for (int e = 0; e < static_cast<int>(mesh_.cells.size()); ++e) {
-    switch (mesh_.cells[e].size()) {
-      case 8: energy += assembleType<8>(e, x, f, K); break;
-      case 4: energy += assembleType<4>(e, x, f, K); break;
-      case 6: energy += assembleType<6>(e, x, f, K); break;
-      case 5: energy += assembleType<5>(e, x, f, K); break;
-      default: throw InputError("FE model: unsupported element size " + std::to_string(mesh_.cells[e].size()));
-    }
-  }
+  forEachElement(x, K, [&](int e, auto n) { energy += assembleType<decltype(n)::value>(e, x, f, K); });
   ++assemblies_;
   assemblySeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return energy;

@@ -127,7 +127,9 @@ class FeModel {
                   Eigen::Matrix<double, 3 * N, 3 * N>* d2v) const;
   template <int N>
   void elementViscous(int e, const Vector& x, Eigen::Matrix<double, 3 * N, 3 * N>& Ce) const;
-  double stiffeningFactor(int e) const;  // 1 + k max(a) over the element's bundles
+  double stiffeningFactor(int e) const;
+  template <class Body>
+  void forEachElement(const Vector& x, SparseMatrix* K, Body&& body) const;  // 1 + k max(a) over the element's bundles
   void scatterAdd(int e, const double* Ke, int M, SparseMatrix* K) const;
   template <int N>
   double assembleType(int e, const Vector& x, Vector* f, SparseMatrix* K) const;

@@ -83,6 +83,14 @@ std::vector<double> TractShape::maxLengths() const {
   return l;
 }
 
+SpeechOptions SpeechOptions::standard() {
+  SpeechOptions so;
+  so.lossRate = 100;
+  so.yieldingWalls = true;
+  so.radiation = true;
+  return so;
+}
+
 TubeOptions SpeechOptions::tubeOptions() const {
   TubeOptions t;
   t.soundSpeed = soundSpeed;

@@ -104,6 +104,9 @@ struct SpeechOptions {
   double listenerDistance = 1.0;  // m: radiated pressure rho / (4 pi r) dU_lips/dt
   // The frequency-domain options with the same physics (for formants()).
   TubeOptions tubeOptions() const;
+  // The physics `orosim acoustics` and `orosim run` use (docs/acoustics.md): wall losses
+  // 100 / s, yielding walls and lip radiation.
+  static SpeechOptions standard();
 };
 
 struct SpeechResult {

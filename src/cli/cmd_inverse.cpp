@@ -15,13 +15,16 @@
 #include "inverse/controller.h"
 #include "inverse/report.h"
 #include "src/cli/commands.h"
+#include "src/cli/jobs.h"
 #include "src/core/atomic_file.h"
 #include "src/core/csv.h"
+#include "src/core/digest.h"
 #include "src/core/error.h"
 #include "src/core/io_vtk.h"
 #include "src/core/log.h"
 #include "src/core/model_loader.h"
 #include "src/core/progress.h"
+#include "src/model/model_airway.h"
 
 namespace orosim::cli {
 
@@ -87,17 +90,6 @@ TargetFile readTargets(const std::string& path, const core::LoadedModel& L, cons
 }
 
 
-// FNV-1a of a file's bytes, for the checkpoint's fingerprint.
-std::string fileDigest(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
-  std::ostringstream s;
-  s << std::hex << h << ":" << std::dec << bytes.size();
-  return s.str();
-}
-
 std::string numberText(double v) {
   std::ostringstream s;
   s.precision(17);
@@ -149,14 +141,7 @@ struct Rows {
 }  // namespace
 
 Command addInverseCommand(CLI::App& app) {
-  struct Opts {
-    std::string model, targets, out, qp = "ipopt", gravity = "upright", weights, keyFrames, keyTimes, dampingForm = "rate";
-    double step = 0.01, duration = 0, wm = -1, wa = -1, wd = -1, tolerance = -1;
-    int every = 1, checkpointEvery = 10, stopAfter = 0, maxIterations = 0;
-    bool resume = false, contact = false;
-    std::vector<std::string> exciterWeights;
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<InverseJob>();
   CLI::App* sub = app.add_subcommand("inverse", "Inverse simulation: exciter activations that make the model's tissue points "
                                                 "and markers follow measured trajectories");
   sub->add_option("model,--model", o->model, "Model file (model.json)")->required()->check(CLI::ExistingFile);
@@ -191,288 +176,310 @@ Command addInverseCommand(CLI::App& app) {
   sub->add_option("--stop-after", o->stopAfter,
                   "Stop after N steps of this invocation, leaving the checkpoint (to test resuming); exit status 3")
       ->check(CLI::NonNegativeNumber);
-  return {sub, [o]() {
-            namespace fs = std::filesystem;
-            const core::LoadedModel L = core::loadModel(o->model);
-            model::CoupledOptions opt;
-            opt.gravity = model::gravityForPosture(o->gravity, L.spec.gravity);
-            opt.contact = o->contact;
-            model::CoupledModel m(L, opt);
-            m.initialize();
-            TargetFile tf = readTargets(o->targets, L, m.tongueName());
-            const double span = tf.trajectories.times.back() - tf.trajectories.times.front();
-            const double T = o->duration > 0 ? o->duration : span;
-            const int steps = static_cast<int>(std::lround(T / o->step));
-            if (steps < 1) throw InputError(o->targets + ": the targets span less than one step");
-            inverse::ControllerSettings cs;
-            cs.solver = o->qp == "boxqp" ? inverse::QpSolver::BoxQp : inverse::QpSolver::Ipopt;
-            if (!o->weights.empty()) {
-              const std::array<double, 3> w = parseWeights(o->weights);
-              cs.trackingWeight = w[0];
-              cs.activationWeight = w[1];
-              cs.dampingWeight = w[2];
-            }
-            if (o->wm >= 0) cs.trackingWeight = o->wm;
-            if (o->wa >= 0) cs.activationWeight = o->wa;
-            if (o->wd >= 0) cs.dampingWeight = o->wd;
-            const double wdGiven = cs.dampingWeight;
-            if (o->dampingForm == "artisynth") cs.dampingWeight *= o->step;
-            if (o->maxIterations > 0) cs.maxIterations = o->maxIterations;
-            if (o->tolerance >= 0) cs.tolerance = o->tolerance;
-            std::vector<std::string> exciterNames;
-            for (const auto& e : m.exciters().exciters()) exciterNames.push_back(e.name);
-            if (!o->exciterWeights.empty()) {
-              cs.exciterWeights.assign(exciterNames.size(), 1.0);
-              for (const std::string& spec : o->exciterWeights) {
-                const auto eq = spec.find('=');
-                const std::string name = spec.substr(0, eq);
-                double v = -1;
-                std::size_t used = 0;
-                if (eq != std::string::npos) try {
-                    v = std::stod(spec.substr(eq + 1), &used);
-                  } catch (const std::exception&) {
-                    used = 0;
-                  }
-                if (eq == std::string::npos || used == 0 || used != spec.size() - eq - 1 || !(v >= 0) || !std::isfinite(v))
-                  throw InputError("inverse: --exciter-weight '" + spec + "': expected NAME=R with R a number >= 0");
-                const auto it = std::find(exciterNames.begin(), exciterNames.end(), name);
-                if (it == exciterNames.end())
-                  throw InputError("inverse: --exciter-weight '" + spec + "': the model has no exciter '" + name + "'");
-                cs.exciterWeights[it - exciterNames.begin()] = v;
-              }
-            }
-            std::vector<std::string> names;
-            std::vector<bool> isMarker;
-            for (const auto& g : tf.targets) {
-              names.push_back(g.name);
-              isMarker.push_back(g.kind == inverse::Target::Kind::Marker);
-            }
-            // The controller's clock starts at the targets' first time.
-            const double t0 = tf.trajectories.times.front();
-            std::vector<double> frameTimes = tf.trajectories.times;
-            for (double& t : tf.trajectories.times) t -= t0;
-            std::vector<inverse::KeyFrame> keys = inverse::parseKeyFrames(o->keyFrames, frameTimes, "--key-frames");
-            for (const inverse::KeyFrame& k : inverse::parseKeyTimes(o->keyTimes, "--key-times")) keys.push_back(k);
-            for (const inverse::KeyFrame& k : keys)
-              if (k.time - t0 > steps * o->step + 1e-9 || k.time < t0 - 1e-9)
-                throw InputError(o->targets + ": key frame " + k.label + " (t = " + numberText(k.time) +
-                                 " s) is outside the simulated time " + numberText(t0) + " .. " +
-                                 numberText(t0 + steps * o->step) + " s");
-            inverse::InverseController c(m, std::move(tf.targets), tf.trajectories, cs);
+  return {sub, [o]() { return runInverse(*o); }};
+}
 
-            // What the run depends on: a checkpoint is used only by a run with the same.
-            std::ostringstream fp;
-            fp << "model " << fileDigest(o->model) << " targets " << fileDigest(o->targets) << " step " << numberText(o->step)
-               << " steps " << steps << " qp " << o->qp << " weights " << numberText(cs.trackingWeight) << ","
-               << numberText(cs.activationWeight) << "," << numberText(cs.dampingWeight) << " iterations " << cs.maxIterations
-               << " tolerance " << numberText(cs.tolerance) << " gravity " << o->gravity << " contact " << o->contact
-               << " every " << o->every;
-            for (double r : cs.exciterWeights) fp << " " << numberText(r);
-            const std::string fingerprint = fp.str();
-            const fs::path work = o->out + ".checkpoint";  // checkpoint and VTU frames of the run in progress
-            const fs::path stateFile = work / "state.bin";
-            if (!o->resume && fs::exists(work)) {
-              if (!(fs::is_directory(work) && (fs::is_empty(work) || fs::exists(stateFile))))
-                throw InputError("inverse: " + work.string() + " exists and is not an inverse checkpoint; refusing to replace it");
-              fs::remove_all(work);  // a fresh run: the old checkpoint goes
-            }
-            if (o->resume && !fs::exists(stateFile))
-              throw InputError("inverse: --resume: no checkpoint " + stateFile.string() + " (the run finished or never started)");
-            fs::create_directories(work);
+int runInverse(const InverseJob& job) {
+  const InverseJob* o = &job;
+  namespace fs = std::filesystem;
+  const core::LoadedModel L = core::loadModel(o->model);
+  model::CoupledOptions opt;
+  opt.gravity = model::gravityForPosture(o->gravity, L.spec.gravity);
+  opt.contact = o->contact;
+  model::CoupledModel m(L, opt);
+  m.initialize();
+  TargetFile tf = readTargets(o->targets, L, m.tongueName());
+  const double span = tf.trajectories.times.back() - tf.trajectories.times.front();
+  const double T = o->duration > 0 ? o->duration : span;
+  const int steps = static_cast<int>(std::lround(T / o->step));
+  if (steps < 1) throw InputError(o->targets + ": the targets span less than one step");
+  inverse::ControllerSettings cs;
+  cs.solver = o->qp == "boxqp" ? inverse::QpSolver::BoxQp : inverse::QpSolver::Ipopt;
+  if (!o->weights.empty()) {
+    const std::array<double, 3> w = parseWeights(o->weights);
+    cs.trackingWeight = w[0];
+    cs.activationWeight = w[1];
+    cs.dampingWeight = w[2];
+  }
+  if (o->wm >= 0) cs.trackingWeight = o->wm;
+  if (o->wa >= 0) cs.activationWeight = o->wa;
+  if (o->wd >= 0) cs.dampingWeight = o->wd;
+  const double wdGiven = cs.dampingWeight;
+  if (o->dampingForm == "artisynth") cs.dampingWeight *= o->step;
+  if (o->maxIterations > 0) cs.maxIterations = o->maxIterations;
+  if (o->tolerance >= 0) cs.tolerance = o->tolerance;
+  std::vector<std::string> exciterNames;
+  for (const auto& e : m.exciters().exciters()) exciterNames.push_back(e.name);
+  if (!o->exciterWeights.empty()) {
+    cs.exciterWeights.assign(exciterNames.size(), 1.0);
+    for (const std::string& spec : o->exciterWeights) {
+      const auto eq = spec.find('=');
+      const std::string name = spec.substr(0, eq);
+      double v = -1;
+      std::size_t used = 0;
+      if (eq != std::string::npos) try {
+          v = std::stod(spec.substr(eq + 1), &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+      if (eq == std::string::npos || used == 0 || used != spec.size() - eq - 1 || !(v >= 0) || !std::isfinite(v))
+        throw InputError("inverse: --exciter-weight '" + spec + "': expected NAME=R with R a number >= 0");
+      const auto it = std::find(exciterNames.begin(), exciterNames.end(), name);
+      if (it == exciterNames.end())
+        throw InputError("inverse: --exciter-weight '" + spec + "': the model has no exciter '" + name + "'");
+      cs.exciterWeights[it - exciterNames.begin()] = v;
+    }
+  }
+  std::vector<std::string> names;
+  std::vector<bool> isMarker;
+  for (const auto& g : tf.targets) {
+    names.push_back(g.name);
+    isMarker.push_back(g.kind == inverse::Target::Kind::Marker);
+  }
+  // The controller's clock starts at the targets' first time.
+  const double t0 = tf.trajectories.times.front();
+  std::vector<double> frameTimes = tf.trajectories.times;
+  for (double& t : tf.trajectories.times) t -= t0;
+  std::vector<inverse::KeyFrame> keys = inverse::parseKeyFrames(o->keyFrames, frameTimes, "--key-frames");
+  for (const inverse::KeyFrame& k : inverse::parseKeyTimes(o->keyTimes, "--key-times")) keys.push_back(k);
+  for (const inverse::KeyFrame& k : keys)
+    if (k.time - t0 > steps * o->step + 1e-9 || k.time < t0 - 1e-9)
+      throw InputError(o->targets + ": key frame " + k.label + " (t = " + numberText(k.time) +
+                       " s) is outside the simulated time " + numberText(t0) + " .. " +
+                       numberText(t0 + steps * o->step) + " s");
+  inverse::InverseController c(m, std::move(tf.targets), tf.trajectories, cs);
 
-            Rows acts, errs, tracked;
-            acts.width = 1 + exciterNames.size();
-            errs.width = 2 + names.size();
-            tracked.width = 1 + 6 * names.size();
-            std::vector<core::PvdEntry> series;
-            std::vector<double> stats(6, 0.0);  // sum, sum2, worst, iterations, max QP relative KKT, linearisations
-            std::vector<double> recTimes;
-            std::vector<std::vector<inverse::Vec3>> recPos;
-            core::VolumeMesh frame = L.components.at(m.tongueName());
-            auto writeFrame = [&](int i) {
-              for (int n = 0; n < m.tongue().numNodes(); ++n) frame.nodes[n] = m.solver().position(n) * 1e3;
-              const std::string name = "tongue_" + std::to_string(i) + ".vtu";
-              core::writeVtu((work / name).string(), frame, "mm");
-              series.push_back({m.time() + t0, name, 0});
-            };
-            auto record = [&]() {  // target and model positions at the current time (mm)
-              const std::vector<inverse::Vec3> x = c.targetPositions();
-              recTimes.push_back(m.time());
-              recPos.push_back(x);
-              std::vector<double> r{m.time() + t0};
-              for (std::size_t k = 0; k < x.size(); ++k) {
-                const inverse::Vec3 g = c.trajectories().position(k, m.time());
-                for (int d = 0; d < 3; ++d) r.push_back(x[k][d] * 1e3);
-                for (int d = 0; d < 3; ++d) r.push_back(g[d] * 1e3);
-              }
-              tracked.rows.push_back(r);
-            };
-            int done = 0;
-            if (o->resume) {
-              const inverse::Checkpoint ck = inverse::readCheckpoint(stateFile.string(), fingerprint);
-              m.restore(ck.model);
-              c.restoreState(ck.controller);
-              done = ck.controller.steps;
-              acts.load(ck.blocks.at("activations"), stateFile.string());
-              errs.load(ck.blocks.at("errors"), stateFile.string());
-              tracked.load(ck.blocks.at("tracked"), stateFile.string());
-              stats = ck.blocks.at("stats");
-              const std::vector<double>& st = ck.blocks.at("series_times");
-              const std::vector<std::string>& sn = ck.texts.at("series_files");
-              for (std::size_t k = 0; k < sn.size(); ++k) series.push_back({st.at(k), sn[k], 0});
-              for (const auto& r : tracked.rows) {
-                recTimes.push_back(r[0] - t0);
-                std::vector<inverse::Vec3> x;
-                for (std::size_t k = 0; k < names.size(); ++k)
-                  x.emplace_back(r[1 + 6 * k] * 1e-3, r[2 + 6 * k] * 1e-3, r[3 + 6 * k] * 1e-3);
-                recPos.push_back(x);
-              }
-              recPos.back() = c.targetPositions();  // the exact (unrounded) current positions
-              core::logInfo() << "inverse: resuming at step " << done << " of " << steps << " (t = " << m.time() + t0 << " s)";
-            } else {
-              writeFrame(0);
-              record();
-            }
-            auto saveCheckpoint = [&]() {
-              inverse::Checkpoint ck;
-              ck.fingerprint = fingerprint;
-              ck.model = m.snapshot();
-              ck.controller = c.state();
-              ck.blocks["activations"] = acts.flat();
-              ck.blocks["errors"] = errs.flat();
-              ck.blocks["tracked"] = tracked.flat();
-              ck.blocks["stats"] = stats;
-              std::vector<double> st;
-              std::vector<std::string> sn;
-              for (const auto& e : series) st.push_back(e.time), sn.push_back(e.file);
-              ck.blocks["series_times"] = st;
-              ck.texts["series_files"] = sn;
-              inverse::writeCheckpoint(stateFile.string(), ck);
-            };
-            core::Progress bar("inverse", steps);
-            bar.update(done);
-            int thisRun = 0;
-            for (int i = done + 1; i <= steps; ++i) {
-              const inverse::ControllerStep s = c.step(o->step);
-              stats[3] += s.iterations;
-              stats[4] = std::max(stats[4], s.qpRelativeKkt);
-              stats[5] += s.linearisations;
-              std::vector<double> a{s.time + t0};
-              a.insert(a.end(), s.activations.begin(), s.activations.end());
-              acts.rows.push_back(a);
-              std::vector<double> e{s.time + t0};
-              const std::vector<inverse::Vec3> x = c.targetPositions();
-              for (std::size_t k = 0; k < x.size(); ++k) {
-                const double d = (x[k] - c.trajectories().position(k, s.time)).norm() * 1e3;
-                e.push_back(d);
-                stats[0] += d;
-                stats[1] += d * d;
-                stats[2] = std::max(stats[2], d);
-              }
-              e.push_back(s.trackingError * 1e3);
-              errs.rows.push_back(e);
-              record();
-              if (i % o->every == 0 || i == steps) writeFrame(i);
-              bar.update(i);
-              ++thisRun;
-              const bool stop = o->stopAfter > 0 && thisRun >= o->stopAfter && i < steps;
-              if (i < steps && ((o->checkpointEvery > 0 && i % o->checkpointEvery == 0) || stop)) saveCheckpoint();
-              if (stop) {
-                core::logInfo() << "inverse: stopped after " << i << " of " << steps << " steps (--stop-after); "
-                                << stateFile.string() << " holds the state, continue with --resume";
-                return 3;
-              }
-            }
-            bar.finish();
-            core::StagedDirectory staged(o->out, "summary.json", "inverse");  // written as OUT.partial, renamed at the end
-            const fs::path tmp(staged.path());
-            for (const auto& e : series) fs::copy_file(work / e.file, tmp / e.file);
-            core::CsvTable ta, te, tt, tk, tkt;
-            ta.comments = {"activation of each exciter (0..1) applied over the step ending at time_s"};
-            ta.columns = {"time_s"};
-            ta.columns.insert(ta.columns.end(), exciterNames.begin(), exciterNames.end());
-            ta.rows = acts.rows;
-            te.comments = {"unit: mm (distance of each target to its trajectory after each step)"};
-            te.columns = {"time_s"};
-            te.columns.insert(te.columns.end(), names.begin(), names.end());
-            te.columns.push_back("rms");
-            te.rows = errs.rows;
-            tt.comments = {"unit: mm", "NAME_x.. the model's tracked point, NAME_target_x.. its target at time_s"};
-            tt.columns = {"time_s"};
-            for (const auto& n : names)
-              for (const char* suf : {"_x", "_y", "_z", "_target_x", "_target_y", "_target_z"}) tt.columns.push_back(n + suf);
-            tt.rows = tracked.rows;
-            const std::vector<inverse::KeyFrameError> kf =
-                inverse::keyFrameErrors(keys, recTimes, recPos, c.trajectories(), isMarker);
-            // Key times are on the targets' clock; keyFrameErrors works on the controller's.
-            tk.comments = {"unit: mm", "tracking error at the key frames over the tongue targets, the jaw markers and all: mean, "
-                                       "std (n - 1) and max (the first seed's Tables 3 and 4)"};
-            tk.columns = {"frame", "time_s", "tongue_n", "tongue_mean", "tongue_std", "tongue_max", "jaw_n", "jaw_mean",
-                          "jaw_std", "jaw_max", "all_n", "all_mean", "all_std", "all_max"};
-            tkt.comments = {"unit: mm (distance of each target to its trajectory at each key frame)"};
-            tkt.columns = {"frame", "time_s"};
-            tkt.columns.insert(tkt.columns.end(), names.begin(), names.end());
-            nlohmann::ordered_json jk = nlohmann::ordered_json::array();
-            for (const inverse::KeyFrameError& k : kf) {
-              auto st = [](const inverse::ErrorStats& s) {
-                return std::vector<double>{double(s.count), s.mean * 1e3, s.std * 1e3, s.max * 1e3};
-              };
-              std::vector<double> r{double(k.key.frame), k.key.time};
-              for (const auto* s : {&k.tongue, &k.jaw, &k.all})
-                for (double v : st(*s)) r.push_back(v);
-              tk.rows.push_back(r);
-              std::vector<double> rt{double(k.key.frame), k.key.time};
-              for (double e : k.perTarget) rt.push_back(e * 1e3);
-              tkt.rows.push_back(rt);
-              auto js = [](const inverse::ErrorStats& s) {
-                return nlohmann::ordered_json{{"n", s.count}, {"mean_mm", s.mean * 1e3}, {"std_mm", s.std * 1e3}, {"max_mm", s.max * 1e3}};
-              };
-              jk.push_back({{"label", k.key.label}, {"frame", k.key.frame}, {"time_s", k.key.time}, {"tongue", js(k.tongue)},
-                            {"jaw", js(k.jaw)}, {"all", js(k.all)}});
-            }
-            core::writeCsv((tmp / "activations.csv").string(), ta);
-            core::writeCsv((tmp / "tracking_error.csv").string(), te);
-            core::writeCsv((tmp / "tracked_positions.csv").string(), tt);
-            if (!keys.empty()) {
-              core::writeCsv((tmp / "key_frames.csv").string(), tk);
-              core::writeCsv((tmp / "key_frame_targets.csv").string(), tkt);
-            }
-            std::vector<double> plotTimes;
-            std::vector<std::vector<double>> plotActs;
-            for (const auto& r : acts.rows) {
-              plotTimes.push_back(r[0]);
-              plotActs.emplace_back(r.begin() + 1, r.end());
-            }
-            inverse::writeActivationPlot((tmp / "activations.svg").string(), plotTimes, plotActs, exciterNames, keys,
-                                         "Estimated activations: " + fs::path(o->targets).filename().string());
-            core::writePvd((tmp / "tongue.pvd").string(), series);
-            const double n = double(steps) * names.size();
-            const double mean = stats[0] / n, sd = std::sqrt(std::max(0.0, stats[1] / n - mean * mean));
-            nlohmann::ordered_json j{{"model", o->model},
-                                     {"targets", o->targets},
-                                     {"steps", steps},
-                                     {"step_s", o->step},
-                                     {"qp", o->qp},
-                                     {"weights", {{"wm", cs.trackingWeight},
-                                                  {"wa", cs.activationWeight},
-                                                  {"wd_s2", cs.dampingWeight},
-                                                  {"wd_given", wdGiven},
-                                                  {"damping_form", o->dampingForm},
-                                                  {"exciter_weights", cs.exciterWeights}}},
-                                     {"iterations_per_step", stats[3] / steps},
-                                     {"linearisations_per_step", stats[5] / steps},
-                                     {"qp_max_relative_kkt", stats[4]},
-                                     {"tracking_error_mean_mm", mean},
-                                     {"tracking_error_std_mm", sd},
-                                     {"tracking_error_max_mm", stats[2]},
-                                     {"key_frames", jk}};
-            core::writeFileAtomic((tmp / "summary.json").string(), j.dump(2) + "\n");
-            staged.commit();
-            fs::remove_all(work);
-            core::logInfo() << "inverse: " << steps << " steps, tracking error " << mean << " +- " << sd << " mm (max " << stats[2]
-                            << " mm); " << o->out;
-            return 0;
-          }};
+  // What the run depends on: a checkpoint is used only by a run with the same.
+  std::ostringstream fp;
+  fp << "model " << core::fileDigest(o->model) << " targets " << core::fileDigest(o->targets) << " step " << numberText(o->step)
+     << " steps " << steps << " qp " << o->qp << " weights " << numberText(cs.trackingWeight) << ","
+     << numberText(cs.activationWeight) << "," << numberText(cs.dampingWeight) << " iterations " << cs.maxIterations
+     << " tolerance " << numberText(cs.tolerance) << " gravity " << o->gravity << " contact " << o->contact
+     << " every " << o->every;
+  for (double r : cs.exciterWeights) fp << " " << numberText(r);
+  const std::string fingerprint = fp.str();
+  const fs::path work = o->out + ".checkpoint";  // checkpoint and VTU frames of the run in progress
+  const fs::path stateFile = work / "state.bin";
+  if (!o->resume && fs::exists(work)) {
+    if (!(fs::is_directory(work) && (fs::is_empty(work) || fs::exists(stateFile))))
+      throw InputError("inverse: " + work.string() + " exists and is not an inverse checkpoint; refusing to replace it");
+    fs::remove_all(work);  // a fresh run: the old checkpoint goes
+  }
+  if (o->resume && !fs::exists(stateFile))
+    throw InputError("inverse: --resume: no checkpoint " + stateFile.string() + " (the run finished or never started)");
+  fs::create_directories(work);
+
+  Rows acts, errs, tracked, areas;
+  acts.width = 1 + exciterNames.size();
+  errs.width = 2 + names.size();
+  tracked.width = 1 + 6 * names.size();
+  // The skinned airway follows the tongue and the bodies: its area function every step.
+  model::ModelAirway airwaySkin(L, m);
+  areas.width = 1 + model::ModelAirway::kPlanes;
+  std::vector<core::PvdEntry> series;
+  std::vector<double> stats(6, 0.0);  // sum, sum2, worst, iterations, max QP relative KKT, linearisations
+  std::vector<double> recTimes;
+  std::vector<std::vector<inverse::Vec3>> recPos;
+  core::VolumeMesh frame = L.components.at(m.tongueName());
+  auto writeFrame = [&](int i) {
+    for (int n = 0; n < m.tongue().numNodes(); ++n) frame.nodes[n] = m.solver().position(n) * 1e3;
+    const std::string name = "tongue_" + std::to_string(i) + ".vtu";
+    core::writeVtu((work / name).string(), frame, "mm");
+    series.push_back({m.time() + t0, name, 0});
+  };
+  auto record = [&]() {  // target and model positions at the current time (mm)
+    const std::vector<inverse::Vec3> x = c.targetPositions();
+    recTimes.push_back(m.time());
+    recPos.push_back(x);
+    std::vector<double> r{m.time() + t0};
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const inverse::Vec3 g = c.trajectories().position(k, m.time());
+      for (int d = 0; d < 3; ++d) r.push_back(x[k][d] * 1e3);
+      for (int d = 0; d < 3; ++d) r.push_back(g[d] * 1e3);
+    }
+    tracked.rows.push_back(r);
+    if (airwaySkin.enabled()) {
+      std::vector<double> ar{m.time() + t0};
+      for (double v : airwaySkin.update(m)) ar.push_back(v);
+      areas.rows.push_back(ar);
+    }
+  };
+  int done = 0;
+  if (o->resume) {
+    const inverse::Checkpoint ck = inverse::readCheckpoint(stateFile.string(), fingerprint);
+    m.restore(ck.model);
+    c.restoreState(ck.controller);
+    done = ck.controller.steps;
+    acts.load(ck.blocks.at("activations"), stateFile.string());
+    errs.load(ck.blocks.at("errors"), stateFile.string());
+    tracked.load(ck.blocks.at("tracked"), stateFile.string());
+    if (airwaySkin.enabled()) {
+      if (!ck.blocks.count("areas"))
+        throw InputError(stateFile.string() + ": the checkpoint has no airway areas (written by an older orosim); rerun without --resume");
+      areas.load(ck.blocks.at("areas"), stateFile.string());
+    }
+    stats = ck.blocks.at("stats");
+    const std::vector<double>& st = ck.blocks.at("series_times");
+    const std::vector<std::string>& sn = ck.texts.at("series_files");
+    for (std::size_t k = 0; k < sn.size(); ++k) series.push_back({st.at(k), sn[k], 0});
+    for (const auto& r : tracked.rows) {
+      recTimes.push_back(r[0] - t0);
+      std::vector<inverse::Vec3> x;
+      for (std::size_t k = 0; k < names.size(); ++k)
+        x.emplace_back(r[1 + 6 * k] * 1e-3, r[2 + 6 * k] * 1e-3, r[3 + 6 * k] * 1e-3);
+      recPos.push_back(x);
+    }
+    recPos.back() = c.targetPositions();  // the exact (unrounded) current positions
+    core::logInfo() << "inverse: resuming at step " << done << " of " << steps << " (t = " << m.time() + t0 << " s)";
+  } else {
+    writeFrame(0);
+    record();
+  }
+  auto saveCheckpoint = [&]() {
+    inverse::Checkpoint ck;
+    ck.fingerprint = fingerprint;
+    ck.model = m.snapshot();
+    ck.controller = c.state();
+    ck.blocks["activations"] = acts.flat();
+    ck.blocks["errors"] = errs.flat();
+    ck.blocks["tracked"] = tracked.flat();
+    if (airwaySkin.enabled()) ck.blocks["areas"] = areas.flat();
+    ck.blocks["stats"] = stats;
+    std::vector<double> st;
+    std::vector<std::string> sn;
+    for (const auto& e : series) st.push_back(e.time), sn.push_back(e.file);
+    ck.blocks["series_times"] = st;
+    ck.texts["series_files"] = sn;
+    inverse::writeCheckpoint(stateFile.string(), ck);
+  };
+  core::Progress bar("inverse", steps);
+  bar.update(done);
+  int thisRun = 0;
+  for (int i = done + 1; i <= steps; ++i) {
+    const inverse::ControllerStep s = c.step(o->step);
+    stats[3] += s.iterations;
+    stats[4] = std::max(stats[4], s.qpRelativeKkt);
+    stats[5] += s.linearisations;
+    std::vector<double> a{s.time + t0};
+    a.insert(a.end(), s.activations.begin(), s.activations.end());
+    acts.rows.push_back(a);
+    std::vector<double> e{s.time + t0};
+    const std::vector<inverse::Vec3> x = c.targetPositions();
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const double d = (x[k] - c.trajectories().position(k, s.time)).norm() * 1e3;
+      e.push_back(d);
+      stats[0] += d;
+      stats[1] += d * d;
+      stats[2] = std::max(stats[2], d);
+    }
+    e.push_back(s.trackingError * 1e3);
+    errs.rows.push_back(e);
+    record();
+    if (i % o->every == 0 || i == steps) writeFrame(i);
+    bar.update(i);
+    ++thisRun;
+    const bool stop = o->stopAfter > 0 && thisRun >= o->stopAfter && i < steps;
+    if (i < steps && ((o->checkpointEvery > 0 && i % o->checkpointEvery == 0) || stop)) saveCheckpoint();
+    if (stop) {
+      core::logInfo() << "inverse: stopped after " << i << " of " << steps << " steps (--stop-after); "
+                      << stateFile.string() << " holds the state, continue with --resume";
+      return 3;
+    }
+  }
+  bar.finish();
+  core::StagedDirectory staged(o->out, "summary.json", "inverse");  // written as OUT.partial, renamed at the end
+  const fs::path tmp(staged.path());
+  for (const auto& e : series) fs::copy_file(work / e.file, tmp / e.file);
+  core::CsvTable ta, te, tt, tk, tkt;
+  ta.comments = {"activation of each exciter (0..1) applied over the step ending at time_s"};
+  ta.columns = {"time_s"};
+  ta.columns.insert(ta.columns.end(), exciterNames.begin(), exciterNames.end());
+  ta.rows = acts.rows;
+  te.comments = {"unit: mm (distance of each target to its trajectory after each step)"};
+  te.columns = {"time_s"};
+  te.columns.insert(te.columns.end(), names.begin(), names.end());
+  te.columns.push_back("rms");
+  te.rows = errs.rows;
+  tt.comments = {"unit: mm", "NAME_x.. the model's tracked point, NAME_target_x.. its target at time_s"};
+  tt.columns = {"time_s"};
+  for (const auto& n : names)
+    for (const char* suf : {"_x", "_y", "_z", "_target_x", "_target_y", "_target_z"}) tt.columns.push_back(n + suf);
+  tt.rows = tracked.rows;
+  const std::vector<inverse::KeyFrameError> kf =
+      inverse::keyFrameErrors(keys, recTimes, recPos, c.trajectories(), isMarker);
+  // Key times are on the targets' clock; keyFrameErrors works on the controller's.
+  tk.comments = {"unit: mm", "tracking error at the key frames over the tongue targets, the jaw markers and all: mean, "
+                             "std (n - 1) and max (the first seed's Tables 3 and 4)"};
+  tk.columns = {"frame", "time_s", "tongue_n", "tongue_mean", "tongue_std", "tongue_max", "jaw_n", "jaw_mean",
+                "jaw_std", "jaw_max", "all_n", "all_mean", "all_std", "all_max"};
+  tkt.comments = {"unit: mm (distance of each target to its trajectory at each key frame)"};
+  tkt.columns = {"frame", "time_s"};
+  tkt.columns.insert(tkt.columns.end(), names.begin(), names.end());
+  nlohmann::ordered_json jk = nlohmann::ordered_json::array();
+  for (const inverse::KeyFrameError& k : kf) {
+    auto st = [](const inverse::ErrorStats& s) {
+      return std::vector<double>{double(s.count), s.mean * 1e3, s.std * 1e3, s.max * 1e3};
+    };
+    std::vector<double> r{double(k.key.frame), k.key.time};
+    for (const auto* s : {&k.tongue, &k.jaw, &k.all})
+      for (double v : st(*s)) r.push_back(v);
+    tk.rows.push_back(r);
+    std::vector<double> rt{double(k.key.frame), k.key.time};
+    for (double e : k.perTarget) rt.push_back(e * 1e3);
+    tkt.rows.push_back(rt);
+    auto js = [](const inverse::ErrorStats& s) {
+      return nlohmann::ordered_json{{"n", s.count}, {"mean_mm", s.mean * 1e3}, {"std_mm", s.std * 1e3}, {"max_mm", s.max * 1e3}};
+    };
+    jk.push_back({{"label", k.key.label}, {"frame", k.key.frame}, {"time_s", k.key.time}, {"tongue", js(k.tongue)},
+                  {"jaw", js(k.jaw)}, {"all", js(k.all)}});
+  }
+  core::writeCsv((tmp / "activations.csv").string(), ta);
+  core::writeCsv((tmp / "tracking_error.csv").string(), te);
+  core::writeCsv((tmp / "tracked_positions.csv").string(), tt);
+  if (airwaySkin.enabled()) {
+    core::CsvTable taf = airwaySkin.table();
+    taf.rows = areas.rows;
+    core::writeCsv((tmp / "area_function.csv").string(), taf);
+  }
+  if (!keys.empty()) {
+    core::writeCsv((tmp / "key_frames.csv").string(), tk);
+    core::writeCsv((tmp / "key_frame_targets.csv").string(), tkt);
+  }
+  std::vector<double> plotTimes;
+  std::vector<std::vector<double>> plotActs;
+  for (const auto& r : acts.rows) {
+    plotTimes.push_back(r[0]);
+    plotActs.emplace_back(r.begin() + 1, r.end());
+  }
+  inverse::writeActivationPlot((tmp / "activations.svg").string(), plotTimes, plotActs, exciterNames, keys,
+                               "Estimated activations: " + fs::path(o->targets).filename().string());
+  core::writePvd((tmp / "tongue.pvd").string(), series);
+  const double n = double(steps) * names.size();
+  const double mean = stats[0] / n, sd = std::sqrt(std::max(0.0, stats[1] / n - mean * mean));
+  nlohmann::ordered_json j{{"model", o->model},
+                           {"targets", o->targets},
+                           {"steps", steps},
+                           {"step_s", o->step},
+                           {"qp", o->qp},
+                           {"weights", {{"wm", cs.trackingWeight},
+                                        {"wa", cs.activationWeight},
+                                        {"wd_s2", cs.dampingWeight},
+                                        {"wd_given", wdGiven},
+                                        {"damping_form", o->dampingForm},
+                                        {"exciter_weights", cs.exciterWeights}}},
+                           {"iterations_per_step", stats[3] / steps},
+                           {"linearisations_per_step", stats[5] / steps},
+                           {"qp_max_relative_kkt", stats[4]},
+                           {"tracking_error_mean_mm", mean},
+                           {"tracking_error_std_mm", sd},
+                           {"tracking_error_max_mm", stats[2]},
+                           {"key_frames", jk}};
+  core::writeFileAtomic((tmp / "summary.json").string(), j.dump(2) + "\n");
+  staged.commit();
+  fs::remove_all(work);
+  core::logInfo() << "inverse: " << steps << " steps, tracking error " << mean << " +- " << sd << " mm (max " << stats[2]
+                  << " mm); " << o->out;
+  return 0;
 }
 
 }  // namespace orosim::cli

@@ -10,8 +10,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "src/airway/area_function.h"
-#include "src/airway/default_skin.h"
 #include "src/cli/commands.h"
 #include "src/core/atomic_file.h"
 #include "src/core/csv.h"
@@ -22,6 +20,7 @@
 #include "src/core/progress.h"
 #include "src/model/contact.h"
 #include "src/model/coupled_model.h"
+#include "src/model/model_airway.h"
 
 namespace orosim::cli {
 
@@ -180,43 +179,13 @@ Command addSimulateCommand(CLI::App& app) {
               if (!b.fixed && L.bodySurfaces.count(b.name)) bodyMeshes.emplace_back(b.name, &L.bodySurfaces.at(b.name));
             // The skinned airway (when the model has one): follows the tongue nodes and the
             // body frames; its area function at 20 centreline planes, lips first, every step.
-            std::unique_ptr<airway::SkinMesh> skin;
-            int skinTongue = -1;
+            model::ModelAirway airwaySkin(L, m);
             core::CsvTable areas;
-            if (!L.airway.faces.empty() && L.centreline.size() >= 2) {
-              std::map<std::string, core::TriMesh> surfaces = L.surfaces;
-              for (const auto& [bn, mesh] : L.bodySurfaces) surfaces[bn] = mesh;
-              airway::AirwaySkinOptions so;
-              for (const core::BodySpec& b : L.spec.bodies)
-                if (!b.fixed) so.restPoses[b.name] = Eigen::Isometry3d(Eigen::Translation3d(b.com));
-              skin = std::make_unique<airway::SkinMesh>(
-                  airway::makeAirwaySkin(L.airway, L.components.at(m.tongueName()), surfaces, so));
-              skinTongue = skin->findMaster("tongue");
-              double length = 0;
-              for (std::size_t i = 1; i < L.centreline.size(); ++i) length += (L.centreline[i] - L.centreline[i - 1]).norm();
-              areas.comments = {"order: lips-first", "section_length_mm: " + std::to_string(length / 20 * 1e3),
-                                "unit: mm^2; the skinned airway cut at 20 planes along the rest centreline"};
-              areas.columns.push_back("time_s");
-              for (int k = 1; k <= 20; ++k) areas.columns.push_back("area_" + std::to_string(k) + "_mm2");
-            }
+            if (airwaySkin.enabled()) areas = airwaySkin.table();
             auto updateSkin = [&]() {
-              if (!skin) return;
-              if (skinTongue >= 0) skin->setFeNodes(skinTongue, m.solver().positions());
-              for (const core::BodySpec& b : L.spec.bodies) {
-                const int k = skin->findMaster(b.name);
-                if (b.fixed || k < 0) continue;
-                const SimTK::Transform X = m.bodyPose(b.name);
-                Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-                for (int r = 0; r < 3; ++r) {
-                  T.translation()[r] = X.p()[r];
-                  for (int c = 0; c < 3; ++c) T.linear()(r, c) = X.R()[r][c];
-                }
-                skin->setFramePose(k, T);
-              }
-              skin->update();
+              if (!airwaySkin.enabled()) return;
               std::vector<double> row{m.time()};
-              for (const airway::CrossSection& c : airway::crossSections(skin->surface(), L.centreline, 20))
-                row.push_back(c.area * 1e6);
+              for (double a : airwaySkin.update(m)) row.push_back(a);
               areas.rows.push_back(row);
             };
             auto writeFrame = [&](int i) {
@@ -230,8 +199,8 @@ Command addSimulateCommand(CLI::App& app) {
               core::writeVtu((tmp / name).string(), frame, "mm");
               series.push_back({m.time(), name, 0});
               int part = 1;
-              if (skin) {
-                core::TriMesh air = skin->surface();
+              if (airwaySkin.enabled()) {
+                core::TriMesh air = airwaySkin.surface();
                 for (core::Vec3& v : air.vertices) v *= 1e3;
                 const std::string file = "airway_" + std::to_string(i) + ".vtp";
                 core::writeVtp((tmp / file).string(), air, "mm");
@@ -314,7 +283,7 @@ Command addSimulateCommand(CLI::App& app) {
             core::writeCsv((tmp / "bodies.csv").string(), poses);
             core::writeCsv((tmp / "muscles.csv").string(), forces);
             core::writeCsv((tmp / "activations.csv").string(), acts);
-            if (skin) core::writeCsv((tmp / "area_function.csv").string(), areas);
+            if (airwaySkin.enabled()) core::writeCsv((tmp / "area_function.csv").string(), areas);
             double maxDisp = 0;
             for (int n = 0; n < m.tongue().numNodes(); ++n)
               maxDisp = std::max(maxDisp, (m.solver().position(n) - x0.segment<3>(3 * n)).norm());

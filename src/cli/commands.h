@@ -19,5 +19,6 @@ Command addInverseCommand(CLI::App& app);
 Command addPhantomCommand(CLI::App& app);
 Command addMotionCommand(CLI::App& app);
 Command addRegisterCommand(CLI::App& app);
+Command addRunCommand(CLI::App& app);
 
 }  // namespace orosim::cli

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
       orosim::cli::addPhantomCommand(app),
       orosim::cli::addMotionCommand(app),
       orosim::cli::addRegisterCommand(app),
+      orosim::cli::addRunCommand(app),
   };
   try {
     app.parse(argc, argv);

@@ -1,7 +1,9 @@
 include(GoogleTest)
 # One GoogleTest binary per folder; every test gets its folder's label and a timeout.
 function(orosim_test_suite label)
-  cmake_parse_arguments(T "" "TIMEOUT" "LIBS;EXTRA_LABELS" ${ARGN})
+  # (One label per suite: gtest_discover_tests splits a list-valued property into further
+  # property/value pairs.)
+  cmake_parse_arguments(T "" "TIMEOUT;FIXTURE" "LIBS" ${ARGN})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
@@ -9,12 +11,16 @@ function(orosim_test_suite label)
   if(NOT SRC)
     return()
   endif()
+  set(T_FIXTURE_PROPERTY "")
+  if(T_FIXTURE)
+    set(T_FIXTURE_PROPERTY FIXTURES_REQUIRED ${T_FIXTURE})
+  endif()
   add_executable(orosim_${label}_tests ${SRC})
   target_link_libraries(orosim_${label}_tests PRIVATE ${T_LIBS} GTest::gtest_main)
   target_compile_definitions(orosim_${label}_tests PRIVATE
     OROSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OROSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(orosim_${label}_tests
-    PROPERTIES LABELS "${label};${T_EXTRA_LABELS}" TIMEOUT ${T_TIMEOUT}
+    PROPERTIES LABELS ${label} TIMEOUT ${T_TIMEOUT} ${T_FIXTURE_PROPERTY}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -34,6 +40,20 @@ orosim_test_suite(cli LIBS orosim_core nlohmann_json::nlohmann_json)
 orosim_test_suite(integration LIBS orosim_phantom orosim_core TIMEOUT 900)
 if(TARGET orosim_integration_tests)
   add_dependencies(orosim_integration_tests orosim)
+endif()
+# orosim run end to end (issue: under a TIMEOUT of 3 minutes each), on a mini phantom the
+# fixture makes once.
+orosim_test_suite(pipeline LIBS orosim_phantom orosim_acoustics orosim_core TIMEOUT 180 FIXTURE pipeline_mini)
+if(TARGET orosim_pipeline_tests)
+  add_dependencies(orosim_pipeline_tests orosim)
+  add_test(NAME pipeline_mini_phantom
+           COMMAND ${CMAKE_COMMAND} -E env OPENBLAS_NUM_THREADS=1 $<TARGET_FILE:orosim> -q phantom --preset mini --no-cine
+                   --no-tagged --out /tmp/orosim_pipeline_mini)
+  add_test(NAME pipeline_coarse_template
+           COMMAND $<TARGET_FILE:orosim> -q template --params ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/coarse_template.json
+                   --out /tmp/orosim_pipeline_template)
+  set_tests_properties(pipeline_mini_phantom pipeline_coarse_template PROPERTIES FIXTURES_SETUP pipeline_mini TIMEOUT 600
+                       LABELS pipeline)
 endif()
 if(TARGET orosim_cli_tests)
   add_dependencies(orosim_cli_tests orosim)

@@ -17,6 +17,7 @@
 #include "src/phantom/phantom.h"
 #include "src/phantom/sampling.h"
 #include "tests/cli/cli_test_util.h"
+#include "tests/integration/truth_tracking.h"
 
 using namespace orosim;
 namespace fs = std::filesystem;
@@ -24,56 +25,18 @@ using core::Vec3;
 
 namespace {
 
-struct TrackingError {
-  std::size_t points = 0;
-  double mean = 0, worst = 0, motion = 0;
-};
-
 // motion (with `source`) -> inverse on the speaker model, then the model's control points
 // against the noise-free truth at every TF.
-TrackingError motionThenInverse(const fs::path& dir, const std::string& model, const std::string& source, const phantom::PhantomOptions& o) {
+inttest::TrackingError motionThenInverse(const fs::path& dir, const std::string& model, const std::string& source,
+                                         const phantom::PhantomOptions& o) {
   const fs::path mo = dir / ("motion_" + source), inv = dir / ("inverse_" + source);
   auto r = clitest::run("motion --speaker " + (dir / "speaker").string() + " --model " + model + " --source " + source + " --out " + mo.string());
   EXPECT_EQ(r.code, 0) << r.out;
   r = clitest::run("inverse --model " + model + " --targets " + (mo / "targets.csv").string() + " --out " + inv.string() + " --gravity off");
   EXPECT_EQ(r.code, 0) << r.out;
-  TrackingError out;
-  if (r.code != 0) return out;
-  // Control points as material points of the model (rest = TF1) and of the truth at TF1.
-  const core::CsvTable cp = core::readCsv((mo / "control_points.csv").string());
-  const core::VolumeMesh model0 = core::readVtu((inv / "tongue_0.vtu").string());
-  const core::VolumeMesh truth1 = core::readVtu((dir / "speaker/truth/tongue_01.vtu").string());
-  const phantom::MeshLocator inModel(model0), inTruth(truth1);
-  std::vector<core::MaterialPoint> pm, pt;
-  for (const auto& row : cp.rows) {
-    const Vec3 p(row[1], row[2], row[3]);
-    const auto a = inModel.locate(p), b = inTruth.locate(p);
-    if (!a || !b) continue;  // a point of the coarse model outside the refined truth's boundary
-    pm.push_back(*a);
-    pt.push_back(*b);
-  }
-  EXPECT_GE(pm.size(), 30u);
-  const int stepsPerTf = static_cast<int>(std::lround(o.utterance.framePeriod / 0.01));
-  double sum = 0;
-  int n = 0;
-  for (int tf = 2; tf <= o.utterance.frames; ++tf) {
-    char name[64];
-    std::snprintf(name, sizeof name, "speaker/truth/tongue_%02d.vtu", tf);
-    const core::VolumeMesh truth = core::readVtu((dir / name).string());
-    const core::VolumeMesh sim = core::readVtu((inv / ("tongue_" + std::to_string(stepsPerTf * (tf - 1)) + ".vtu")).string());
-    for (std::size_t k = 0; k < pm.size(); ++k) {
-      const Vec3 xt = phantom::materialPosition(truth1, truth.nodes, pt[k]);
-      const Vec3 xs = phantom::materialPosition(model0, sim.nodes, pm[k]);
-      const double e = (xs - xt).norm();
-      sum += e;
-      out.worst = std::max(out.worst, e);
-      out.motion = std::max(out.motion, (xt - phantom::materialPosition(truth1, truth1.nodes, pt[k])).norm());
-      ++n;
-    }
-  }
-  out.points = pm.size();
-  out.mean = n ? sum / n : 1e9;
-  return out;
+  if (r.code != 0) return {};
+  return inttest::trackingAgainstTruth(dir / "speaker/truth", (mo / "control_points.csv").string(), inv, o.utterance.frames,
+                                       o.utterance.framePeriod);
 }
 
 }  // namespace
@@ -89,7 +52,7 @@ TEST(Integration, PhantomMotionInverseTracksTheNoiseFreeTruth) {
   const std::string model = (dir / "speaker/truth/speaker_model/model.json").string();
   for (const std::string source : {"fields", "tagged"}) {
     SCOPED_TRACE(source);
-    const TrackingError e = motionThenInverse(dir, model, source, o);
+    const inttest::TrackingError e = motionThenInverse(dir, model, source, o);
     std::printf("phantom -> motion (%s) -> inverse (mini): %zu points, %d TFs, truth motion up to %.1f mm; error against the "
                 "noise-free truth: mean %.3f mm, max %.3f mm (the seeds: 1.15 mm)\n",
                 source.c_str(), e.points, o.utterance.frames, e.motion, e.mean, e.worst);

@@ -13,7 +13,7 @@ Command addPhantomCommand(CLI::App& app) {
   struct Opts {
     std::string out, preset = "mini", params, gravity = "off";
     int seed = -1, truthRefine = -1;
-    bool contact = false, noCine = false;
+    bool contact = false, noCine = false, compact = false;
     double asymmetry = 0, stiffness = 1, motionNoise = -1, surfaceNoise = -1;
   };
   auto o = std::make_shared<Opts>();
@@ -32,6 +32,8 @@ Command addPhantomCommand(CLI::App& app) {
   sub->add_option("--motion-noise", o->motionNoise, "Gaussian noise on the displacement fields, mm (default 0.3)");
   sub->add_option("--surface-noise", o->surfaceNoise, "Segmentation noise on the tongue surface, mm (default 0.2)");
   sub->add_flag("--no-cine", o->noCine, "Skip the cine volumes");
+  sub->add_flag("--compact", o->compact, "A dataset small enough to bundle: no per-TF airway surfaces, no truth meshes "
+                                         "(the truth's tables stay)");
   // Speaker warp, tagged slices (src/phantom/warp.h, tagged.h).
   auto warp = std::make_shared<double>(-1);
   auto noTagged = std::make_shared<bool>(false);
@@ -66,6 +68,7 @@ Command addPhantomCommand(CLI::App& app) {
             if (o->motionNoise >= 0) p.motionNoise = o->motionNoise;
             if (o->surfaceNoise >= 0) p.surfaceNoise = o->surfaceNoise;
             p.cine = !o->noCine;
+            p.compact = o->compact;
             if (*warp >= 0) p.warp.amplitude = *warp;
             p.tagged.enabled = !*noTagged;
             if (*subframes > 0) p.tagged.subframes = *subframes;

@@ -12,6 +12,7 @@
 #include "acoustics/area_file.h"
 #include "acoustics/time_domain.h"
 #include "acoustics/tube.h"
+#include "inverse/controller.h"
 #include "src/cli/jobs.h"
 #include "src/cli/run_results.h"
 #include "src/core/atomic_file.h"
@@ -28,14 +29,17 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
 nlohmann::ordered_json defaultRunConfig() {
+  const inverse::ControllerSettings cs;  // the inverse's own defaults
+  std::ostringstream w;
+  w << cs.trackingWeight << "," << cs.activationWeight << "," << cs.dampingWeight;
   json c;
   c["register"] = {{"surface_tolerance_mm", 0.3}};
   c["motion"] = {{"source", "fields"},      {"points", 40},          {"left_half", false},   {"radius_mm", 2.0},
                  {"key_frames_only", false}, {"interpolation", "linear"}, {"jaw", true},     {"harp_stride", 3}};
-  c["inverse"] = {{"step_s", 0.01},           {"qp", "ipopt"},         {"weights", "1,1e-4,1e-7"},
-                  {"damping_form", "rate"},   {"max_iterations", 4},   {"tolerance", 2e-3},
+  c["inverse"] = {{"step_s", 0.01},           {"qp", "ipopt"},         {"weights", w.str()},
+                  {"damping_form", "rate"},   {"max_iterations", cs.maxIterations}, {"tolerance", cs.tolerance},
                   {"contact", false},         {"gravity", "off"},      {"vtu_every", 1},
-                  {"checkpoint_every", 10}};
+                  {"checkpoint_every", 10},   {"stop_after", 0}};
   c["acoustics"] = {{"subglottal_pressure_pa", 800.0}, {"tension", acoustics::GlottisParams{}.tension},
                     {"f0_hz", 0.0},                    {"area_floor_mm2", 1.0},
                     {"duration_s", 0.0},               {"formants_compared", 2}};
@@ -90,6 +94,10 @@ std::string treeDigest(const fs::path& dir, json* record = nullptr, const std::s
   return all;
 }
 
+// Thrown by a stage body that stopped on purpose (inverse.stop_after): the stage is not
+// marked done, its checkpoint stays, and the run exits with status 3.
+struct StageStopped {};
+
 struct StageInfo {
   std::string name, key;
   double seconds = 0;
@@ -129,7 +137,12 @@ class Stages {
     }
     core::logInfo() << "run: [" << count_ << "] " << name << " ...";
     if (fs::exists(marker)) fs::remove(marker);  // no longer valid while the stage is redone
-    body(d);
+    try {
+      body(d);
+    } catch (const StageStopped&) {
+      core::logInfo() << "run: [" << count_ << "] " << name << ": stopped (stop_after); rerun to resume";
+      return;
+    }
     info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     json j{{"stage", name}, {"key", key}, {"seconds", info.seconds}, {"orosim_version", OROSIM_VERSION}};
     core::writeFileAtomic(marker.string(), j.dump(2) + "\n");
@@ -159,6 +172,52 @@ void removeStale(const fs::path& d) {
   fs::remove_all(d);
 }
 
+// Values checked before any work: enumerations and ranges (each stage checks again).
+void validateRunConfig(const json& c, const std::string& path) {
+  const std::string where = path.empty() ? "config" : path;
+  auto oneOf = [&](const char* sec, const char* key, std::initializer_list<const char*> allowed) {
+    const std::string v = c.at(sec).at(key).get<std::string>();
+    std::string list;
+    for (const char* a : allowed) {
+      if (v == a) return;
+      list += (list.empty() ? "" : ", ") + std::string(a);
+    }
+    throw InputError(where + ": config key '" + sec + "." + key + "': '" + v + "' (expected one of " + list + ")");
+  };
+  auto positive = [&](const char* sec, const char* key, bool zeroOk) {
+    const double v = c.at(sec).at(key).get<double>();
+    if (!std::isfinite(v) || v < 0 || (!zeroOk && v == 0))
+      throw InputError(where + ": config key '" + sec + "." + key + "': " + numberText(v) + " (expected a number " +
+                       (zeroOk ? ">= 0" : "> 0") + ")");
+  };
+  oneOf("motion", "source", {"fields", "tagged"});
+  oneOf("motion", "interpolation", {"linear", "cubic"});
+  oneOf("inverse", "qp", {"ipopt", "boxqp"});
+  oneOf("inverse", "damping_form", {"rate", "artisynth"});
+  oneOf("inverse", "gravity", {"upright", "supine", "off"});
+  positive("register", "surface_tolerance_mm", true);
+  positive("motion", "points", false);
+  positive("motion", "radius_mm", true);
+  positive("motion", "harp_stride", false);
+  positive("inverse", "step_s", false);
+  positive("inverse", "max_iterations", false);
+  positive("inverse", "tolerance", true);
+  positive("inverse", "vtu_every", false);
+  positive("inverse", "checkpoint_every", true);
+  positive("inverse", "stop_after", true);
+  positive("acoustics", "subglottal_pressure_pa", false);
+  positive("acoustics", "tension", false);
+  positive("acoustics", "f0_hz", true);
+  positive("acoustics", "area_floor_mm2", false);
+  positive("acoustics", "duration_s", true);
+  positive("acoustics", "formants_compared", false);
+  positive("report", "active_threshold", true);
+  if (c["acoustics"]["formants_compared"].get<int>() > 3)
+    throw InputError(where + ": config key 'acoustics.formants_compared': at most 3 (F1-F3 are computed)");
+  for (const auto& v : c["report"]["vowels"])
+    if (!v.is_string()) throw InputError(where + ": config key 'report.vowels': expected phoneme labels (strings), got " + v.dump());
+}
+
 }  // namespace
 
 nlohmann::ordered_json readRunConfig(const std::string& path) {
@@ -173,6 +232,7 @@ nlohmann::ordered_json readRunConfig(const std::string& path) {
     throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
   mergeChecked(c, j, path, "");
+  validateRunConfig(c, path);
   return c;
 }
 
@@ -269,7 +329,11 @@ int runPipeline(const RunJob& job) {
   const json& ci = cfg["inverse"];
   std::string keyFrameSpec;
   for (const auto& [ph, tf] : d.keyFrames) keyFrameSpec += (keyFrameSpec.empty() ? "" : ",") + std::to_string(tf);
-  st.run("inverse", "inverse " + version + "\n" + ci.dump() + "\n" + st.key("motion") + "\n" + st.key("register") + "\n" + keyFrameSpec,
+  json ciKey = ci;
+  ciKey.erase("stop_after");  // stopping early (to test resuming) does not change the result
+  ciKey.erase("checkpoint_every");
+  bool stopped = false;
+  st.run("inverse", "inverse " + version + "\n" + ciKey.dump() + "\n" + st.key("motion") + "\n" + st.key("register") + "\n" + keyFrameSpec,
          [&](const fs::path& dir) {
            const fs::path keyFile = dir.string() + ".key";
            const fs::path state = fs::path(dir.string() + ".checkpoint") / "state.bin";
@@ -298,11 +362,15 @@ int runPipeline(const RunJob& job) {
            iv.checkpointEvery = ci["checkpoint_every"].get<int>();
            iv.keyFrames = keyFrameSpec;
            iv.resume = resume;
-           if (iv.qp != "ipopt" && iv.qp != "boxqp") throw InputError(job.config + ": inverse.qp '" + iv.qp + "' (expected ipopt or boxqp)");
+           iv.stopAfter = ci["stop_after"].get<int>();
            if (resume) core::logInfo() << "run: inverse: resuming the interrupted run";
-           runInverse(iv);
+           if (runInverse(iv) == 3) {
+             stopped = true;
+             throw StageStopped();
+           }
            fs::remove(keyFile);
          });
+  if (stopped) return 3;
   // 5. Acoustics: speech from the simulated area function, formants per TF of the simulated
   // and the measured (segmented) area functions.
   const json& ca = cfg["acoustics"];

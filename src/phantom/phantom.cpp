@@ -351,6 +351,19 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
     j["tagged"] = {{"frames", rep.tagged.frames}, {"subframes_per_tf", o.tagged.subframes}, {"slices", rep.tagged.slices},
                    {"noise_sigma", o.tagged.noiseSigma}, {"seconds", rep.tagged.seconds}};
   j["jaw_points"] = {{"count", o.jawPointCount}, {"noise_mm", o.jawNoise}};
+  if (o.compact) {
+    // Everything big that the pipeline never reads goes (the area functions stay).
+    for (const std::string& p : d.airwaySurfaces) fs::remove(p);
+    d.airwaySurfaces.clear();
+    for (const char* sub : {"truth/model", "truth/speaker_model"}) fs::remove_all(out.file(sub));
+    for (const auto& e : fs::directory_iterator(out.file("truth"))) {
+      const std::string f = e.path().filename().string();
+      if (f.rfind("tongue_", 0) == 0 || (f.rfind("airway_", 0) == 0 && e.path().extension() == ".ply") || f == "tongue.pvd")
+        fs::remove(e.path());
+    }
+    j["speaker_model"] = nullptr;
+    j["compact"] = "per-TF truth meshes, truth models and per-TF airway surfaces left out (orosim phantom --compact)";
+  }
   core::writeFileAtomic(out.file("truth/phantom.json"), j.dump(2) + "\n");
   // The manifest last: a directory with a manifest is complete.
   writeDatasetManifest(d, out.path());

@@ -40,6 +40,10 @@ struct PhantomOptions {
   double motionMargin = 3.75;    // mm around the TF1 tongue
   double motionNoise = 0.3;      // mm, Gaussian per component
   bool cine = true;
+  // A dataset small enough to bundle (data/speakers/): no per-TF airway surfaces (their
+  // area functions stay), and of the truth only its tables (phantom.json, activations,
+  // bodies, the truth area functions) without the per-TF meshes and models.
+  bool compact = false;
   core::Vec3 cineSpacing = core::Vec3(1.875, 6.0, 1.875);  // mm: sagittal slices, 6 mm apart
   double cineNoise = 8;          // Rician sigma (tissue 200, background 60)
   double surfaceNoise = 0.2;     // mm along the normal

@@ -230,3 +230,41 @@ TEST(RunPipeline, BadDatasetsStopWithStatus2) {
   EXPECT_NE(r.out.find("millimetres"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(tmp / "out_metres" / "stages"));
 }
+
+// The config: --print-config gives the defaults (and a file merged onto them); an unknown
+// key, a value of the wrong type or an unknown option value is an error naming the file and
+// the key, before any work.
+TEST(RunPipeline, ConfigIsCheckedBeforeWork) {
+  const fs::path tmp = clitest::scratchDir("run_cfg", true);
+  auto r = clitest::run("run --print-config");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json defaults = json::parse(r.out);
+  for (const char* k : {"register", "motion", "inverse", "acoustics", "report"}) EXPECT_TRUE(defaults.contains(k)) << k;
+  EXPECT_EQ(defaults["inverse"]["step_s"], 0.01);
+  std::ofstream(tmp / "ok.json") << R"({"inverse": {"step_s": 0.005, "qp": "boxqp"}})";
+  r = clitest::run("run --print-config --config " + (tmp / "ok.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json merged = json::parse(r.out);
+  EXPECT_EQ(merged["inverse"]["step_s"], 0.005);
+  EXPECT_EQ(merged["inverse"]["qp"], "boxqp");
+  EXPECT_EQ(merged["motion"], defaults["motion"]);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {R"({"inverse": {"stepp": 1}})", "unknown config key 'inverse.stepp'"},
+      {R"({"inverse": {"step_s": "fast"}})", "'inverse.step_s': expected a value like 0.01"},
+      {R"({"inverse": {"gravity": "sideways"}})", "'inverse.gravity': 'sideways' (expected one of upright, supine, off)"},
+      {R"({"acoustics": {"subglottal_pressure_pa": -5}})", "'acoustics.subglottal_pressure_pa'"},
+      {R"({"inverse": )", "not valid JSON"},
+  };
+  int k = 0;
+  for (const auto& [text, expect] : bad) {
+    const fs::path f = tmp / ("bad" + std::to_string(k++) + ".json");
+    std::ofstream(f) << text;
+    const fs::path out = tmp / ("out" + std::to_string(k));
+    r = clitest::run("run --config " + f.string() + " --speaker " + miniSpeaker().string() + " --template " + templateDir() +
+                     " --out " + out.string());
+    EXPECT_EQ(r.code, 2) << text << "\n" << r.out;
+    EXPECT_NE(r.out.find(expect), std::string::npos) << text << "\n" << r.out;
+    EXPECT_NE(r.out.find(f.string()), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out)) << "work was started";
+  }
+}

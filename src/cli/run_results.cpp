@@ -12,6 +12,7 @@
 #include "acoustics/area_file.h"
 #include "acoustics/time_domain.h"
 #include "acoustics/tube.h"
+#include "src/cli/versions.h"
 #include "src/core/atomic_file.h"
 #include "src/core/csv.h"
 #include "src/core/error.h"
@@ -146,6 +147,7 @@ nlohmann::ordered_json buildRunResults(const RunResultsInput& in) {
   r["format"] = "orosim-results";
   r["version"] = 1;
   r["orosim_version"] = OROSIM_VERSION;
+  r["versions"] = buildVersions();
   // Key frames sorted by TF.
   std::vector<std::pair<int, std::string>> keys;
   for (const auto& [ph, tf] : d.keyFrames) keys.emplace_back(tf, ph);

@@ -88,7 +88,7 @@ TEST(RunPipeline, MiniPhantomEndToEnd) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const json res = readJson(out / "results.json");
   // Every field of the schema (docs/run.md).
-  for (const char* k : {"format", "version", "orosim_version", "speaker", "config", "inputs", "stages", "registration", "tracking",
+  for (const char* k : {"format", "version", "orosim_version", "versions", "speaker", "config", "inputs", "stages", "registration", "tracking",
                         "activations", "area_function", "formants", "midsagittal", "audio"})
     EXPECT_TRUE(res.contains(k)) << k;
   EXPECT_EQ(res["speaker"]["frames"], o.utterance.frames);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <set>
 #include <sstream>
@@ -34,24 +33,6 @@ std::string baseName(const std::string& n) {
   if (n.size() > 2 && (n.compare(n.size() - 2, 2, "_L") == 0 || n.compare(n.size() - 2, 2, "_R") == 0))
     return n.substr(0, n.size() - 2);
   return n;
-}
-
-std::string xmlEscape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
-  }
-  return o;
-}
-
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f", v);
-  return b;
 }
 
 }  // namespace
@@ -171,9 +152,9 @@ std::vector<std::pair<std::string, std::vector<int>>> activationPanels(const std
   return out;
 }
 
-std::string activationPlotSvg(const std::vector<double>& times, const std::vector<std::vector<double>>& acts,
-                              const std::vector<std::string>& exciters, const std::vector<KeyFrame>& keys,
-                              const std::string& title) {
+core::svg::Figure activationFigure(const std::vector<double>& times, const std::vector<std::vector<double>>& acts,
+                                   const std::vector<std::string>& exciters, const std::vector<KeyFrame>& keys,
+                                   const std::string& title) {
   if (times.size() != acts.size())
     throw InputError("activation plot: " + std::to_string(times.size()) + " times for " + std::to_string(acts.size()) +
                      " activation rows");
@@ -181,11 +162,7 @@ std::string activationPlotSvg(const std::vector<double>& times, const std::vecto
     if (acts[i].size() != exciters.size())
       throw InputError("activation plot: row " + std::to_string(i) + " has " + std::to_string(acts[i].size()) +
                        " activations for " + std::to_string(exciters.size()) + " exciters");
-  const auto panels = activationPanels(exciters);
-  const double W = 760, panelH = 170, top = 40, left = 60, plotW = 520, plotH = 120, legendX = left + plotW + 20;
-  const double H = top + panels.size() * panelH + 20;
   const double t0 = times.empty() ? 0 : times.front(), t1 = times.empty() ? 1 : std::max(times.back(), t0 + 1e-12);
-  auto X = [&](double t) { return left + plotW * (t - t0) / (t1 - t0); };
   // Segment colours as in the seed's figure: anterior red, middle blue, posterior green.
   auto segmentColour = [](const std::string& base) -> const char* {
     const char c = base.empty() ? ' ' : base.back();
@@ -197,62 +174,54 @@ std::string activationPlotSvg(const std::vector<double>& times, const std::vecto
     return nullptr;
   };
   const char* palette[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
-  std::ostringstream s;
-  s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-    << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " "
-    << H << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
-    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">" << xmlEscape(title) << "</text>\n";
-  for (std::size_t p = 0; p < panels.size(); ++p) {
-    const double y0 = top + p * panelH;
-    auto Y = [&](double a) { return y0 + plotH * (1 - a); };
-    s << "<g class=\"panel\">\n<text x=\"" << left << "\" y=\"" << y0 - 6 << "\" font-weight=\"bold\">"
-      << xmlEscape(panels[p].first) << "</text>\n";
-    s << "<rect x=\"" << left << "\" y=\"" << y0 << "\" width=\"" << plotW << "\" height=\"" << plotH
-      << "\" fill=\"none\" stroke=\"black\"/>\n";
-    for (double a : {0.0, 0.25, 0.5, 0.75, 1.0}) {
-      s << "<line x1=\"" << left - 4 << "\" y1=\"" << num(Y(a)) << "\" x2=\"" << left << "\" y2=\"" << num(Y(a))
-        << "\" stroke=\"black\"/><text x=\"" << left - 7 << "\" y=\"" << num(Y(a) + 4) << "\" text-anchor=\"end\">" << a
-        << "</text>\n";
-    }
-    for (int k = 0; k <= 5; ++k) {
-      const double t = t0 + (t1 - t0) * k / 5.0;
-      char lab[32];
-      std::snprintf(lab, sizeof lab, "%.3g", t);
-      s << "<line x1=\"" << num(X(t)) << "\" y1=\"" << y0 + plotH << "\" x2=\"" << num(X(t)) << "\" y2=\"" << y0 + plotH + 4
-        << "\" stroke=\"black\"/><text x=\"" << num(X(t)) << "\" y=\"" << y0 + plotH + 15 << "\" text-anchor=\"middle\">" << lab
-        << "</text>\n";
-    }
-    s << "<text x=\"" << left + plotW / 2 << "\" y=\"" << y0 + plotH + 28 << "\" text-anchor=\"middle\">time (s)</text>\n";
-    s << "<text x=\"" << 16 << "\" y=\"" << y0 + plotH / 2 << "\" transform=\"rotate(-90 16 " << y0 + plotH / 2
-      << ")\" text-anchor=\"middle\">activation</text>\n";
-    for (const KeyFrame& k : keys) {
-      if (k.time < t0 || k.time > t1) continue;
-      s << "<line x1=\"" << num(X(k.time)) << "\" y1=\"" << y0 << "\" x2=\"" << num(X(k.time)) << "\" y2=\"" << y0 + plotH
-        << "\" stroke=\"#555\" stroke-dasharray=\"3,3\"/><text x=\"" << num(X(k.time) + 2) << "\" y=\"" << y0 + 10
-        << "\" fill=\"#555\">" << xmlEscape(k.label) << "</text>\n";
-    }
+  core::svg::Figure f;
+  f.title = title;
+  f.plotWidth = 520;
+  f.plotHeight = 120;
+  f.marginLeft = 60;
+  f.marginTop = 22;
+  f.marginBottom = 38;
+  f.legendWidth = 160;
+  f.fontSize = 11;
+  for (const auto& [panelTitle, members] : activationPanels(exciters)) {
+    core::svg::Panel p;
+    p.title = panelTitle;
+    p.legend = core::svg::Legend::Right;
+    p.x.label = "time (s)";
+    p.x.lo = t0;
+    p.x.hi = t1;
+    p.x.grid = false;
+    p.y.label = "activation";
+    p.y.lo = 0;
+    p.y.hi = 1;
+    p.y.ticks = {0, 0.25, 0.5, 0.75, 1};
+    p.y.grid = false;
+    for (const KeyFrame& k : keys) p.marks.push_back({k.time, k.label});
     int colourIndex = 0;
-    for (std::size_t j = 0; j < panels[p].second.size(); ++j) {
-      const int e = panels[p].second[j];
+    for (int e : members) {
       const std::string base = baseName(exciters[e]);
       const char* seg = segmentColour(base);
-      const bool right = base != exciters[e] && exciters[e].back() == 'R';
-      const char* colour = seg ? seg : palette[colourIndex++ % 10];
-      s << "<polyline class=\"exciter\" data-exciter=\"" << xmlEscape(exciters[e]) << "\" fill=\"none\" stroke=\"" << colour
-        << "\" stroke-width=\"1.5\"" << (right ? " stroke-dasharray=\"5,2\"" : "") << " points=\"";
-      for (std::size_t i = 0; i < times.size(); ++i)
-        s << (i ? " " : "") << num(X(times[i])) << "," << num(Y(std::clamp(acts[i][e], 0.0, 1.0)));
-      s << "\"/>\n";
-      const double ly = y0 + 10 + 14 * j;
-      s << "<line x1=\"" << legendX << "\" y1=\"" << ly - 4 << "\" x2=\"" << legendX + 18 << "\" y2=\"" << ly - 4
-        << "\" stroke=\"" << colour << "\" stroke-width=\"2\"" << (right ? " stroke-dasharray=\"5,2\"" : "")
-        << "/><text x=\"" << legendX + 23 << "\" y=\"" << ly << "\">" << xmlEscape(exciters[e]) << "</text>\n";
+      core::svg::Series s;
+      s.label = exciters[e];
+      s.colour = seg ? seg : palette[colourIndex++ % 10];
+      if (base != exciters[e] && exciters[e].back() == 'R') s.dash = "5,2";
+      s.cssClass = "exciter";
+      s.data = {{"exciter", exciters[e]}};
+      s.x = times;
+      for (const auto& row : acts) s.y.push_back(row[e]);
+      p.series.push_back(std::move(s));
     }
-    s << "</g>\n";
+    f.panels.push_back(std::move(p));
   }
-  s << "</svg>\n";
-  return s.str();
+  return f;
+}
+
+std::string activationPlotSvg(const std::vector<double>& times, const std::vector<std::vector<double>>& acts,
+                              const std::vector<std::string>& exciters, const std::vector<KeyFrame>& keys,
+                              const std::string& title) {
+  core::svg::Figure f = activationFigure(times, acts, exciters, keys, title);
+  f.xmlDeclaration = true;
+  return core::svg::render(f);
 }
 
 void writeActivationPlot(const std::string& path, const std::vector<double>& times, const std::vector<std::vector<double>>& acts,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "inverse/controller.h"
+#include "src/core/svg_plot.h"
 
 namespace orosim::inverse {
 
@@ -52,13 +53,17 @@ std::vector<KeyFrameError> keyFrameErrors(const std::vector<KeyFrame>& keys, con
 // template adds); empty panels are left out. Returns (panel title, exciter indices).
 std::vector<std::pair<std::string, std::vector<int>>> activationPanels(const std::vector<std::string>& exciters);
 
-// The SVG: one panel per group, activation 0..1 against time (s), one line per exciter with a
+// The figure: one panel per group, activation 0..1 against time (s), one line per exciter with a
 // legend, dashed vertical lines at the key frames. times[i] and activations[i] (one value
-// per exciter) per step. InputError when the sizes disagree. Written atomically.
+// per exciter) per step. InputError when the sizes disagree. Each line is a polyline of class
+// "exciter" with data-exciter="NAME". As a figure (to embed in a page or overlay two runs),
+// as an SVG file (written atomically) and as a string.
+core::svg::Figure activationFigure(const std::vector<double>& times, const std::vector<std::vector<double>>& activations,
+                                   const std::vector<std::string>& exciters, const std::vector<KeyFrame>& keys,
+                                   const std::string& title);
 void writeActivationPlot(const std::string& path, const std::vector<double>& times,
                          const std::vector<std::vector<double>>& activations, const std::vector<std::string>& exciters,
                          const std::vector<KeyFrame>& keys, const std::string& title);
-// The same as a string (for tests).
 std::string activationPlotSvg(const std::vector<double>& times, const std::vector<std::vector<double>>& activations,
                               const std::vector<std::string>& exciters, const std::vector<KeyFrame>& keys,
                               const std::string& title);

@@ -4,9 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <memory>
-#include <sstream>
 
 #include "acoustics/lpc.h"
 #include "acoustics/time_domain.h"
@@ -16,6 +14,7 @@
 #include "src/core/csv.h"
 #include "src/core/error.h"
 #include "src/core/log.h"
+#include "src/core/svg_plot.h"
 #include "src/core/wav.h"
 
 namespace orosim::cli {
@@ -158,78 +157,27 @@ ac::AreaFunction frameAt(const AreaInput& in, double t) {
   return ac::TractShape(in.times, in.frames).at(t);
 }
 
-// ---- SVG line plots, written by hand -----------------------------------------------------
-
-struct Series {
-  std::string label, colour;
-  std::vector<double> x, y;
-  bool markers = false;
-};
-
-// Round tick spacing (1, 2, 5 x 10^k) for about `n` ticks over [lo, hi].
-double tickStep(double lo, double hi, int n) {
-  const double raw = (hi - lo) / n, p = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0, 10.0})
-    if (m * p >= raw) return m * p;
-  return 10 * p;
-}
-
-std::string svgPlot(const std::string& title, const std::string& xlabel, const std::string& ylabel, const std::vector<Series>& series,
-                    double xlo, double xhi) {
-  const double W = 720, H = 440, l = 80, r = 20, top = 40, bottom = 60;
-  double ylo = 1e300, yhi = -1e300;
-  for (const Series& s : series)
-    for (double v : s.y) {
-      ylo = std::min(ylo, v);
-      yhi = std::max(yhi, v);
-    }
-  if (!(yhi > ylo)) {
-    ylo -= 1;
-    yhi += 1;
-  }
-  const double ys = tickStep(ylo, yhi, 6);
-  ylo = std::floor(ylo / ys) * ys;
-  yhi = std::ceil(yhi / ys) * ys;
-  const double xs = tickStep(xlo, xhi, 8);
-  auto X = [&](double x) { return l + (x - xlo) / (xhi - xlo) * (W - l - r); };
-  auto Y = [&](double y) { return H - bottom - (y - ylo) / (yhi - ylo) * (H - top - bottom); };
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(2);
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
-  o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  o << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << title << "</text>\n";
-  // Axes, ticks, grid.
-  o << "<g stroke=\"black\"><line x1=\"" << l << "\" y1=\"" << H - bottom << "\" x2=\"" << W - r << "\" y2=\"" << H - bottom
-    << "\"/><line x1=\"" << l << "\" y1=\"" << top << "\" x2=\"" << l << "\" y2=\"" << H - bottom << "\"/></g>\n";
-  for (double x = std::ceil(xlo / xs) * xs; x <= xhi + 1e-9 * xs; x += xs) {
-    o << "<line x1=\"" << X(x) << "\" y1=\"" << H - bottom << "\" x2=\"" << X(x) << "\" y2=\"" << H - bottom + 5
-      << "\" stroke=\"black\"/><line x1=\"" << X(x) << "\" y1=\"" << top << "\" x2=\"" << X(x) << "\" y2=\"" << H - bottom
-      << "\" stroke=\"#ddd\"/><text x=\"" << X(x) << "\" y=\"" << H - bottom + 18 << "\" text-anchor=\"middle\">" << std::setprecision(0)
-      << x << std::setprecision(2) << "</text>\n";
-  }
-  for (double y = ylo; y <= yhi + 1e-9 * ys; y += ys) {
-    o << "<line x1=\"" << l - 5 << "\" y1=\"" << Y(y) << "\" x2=\"" << l << "\" y2=\"" << Y(y) << "\" stroke=\"black\"/><line x1=\"" << l
-      << "\" y1=\"" << Y(y) << "\" x2=\"" << W - r << "\" y2=\"" << Y(y) << "\" stroke=\"#ddd\"/><text x=\"" << l - 8 << "\" y=\""
-      << Y(y) + 4 << "\" text-anchor=\"end\">" << std::setprecision(ys < 1 ? 1 : 0) << y << std::setprecision(2) << "</text>\n";
-  }
-  o << "<text x=\"" << (l + W - r) / 2 << "\" y=\"" << H - 15 << "\" text-anchor=\"middle\">" << xlabel << "</text>\n";
-  o << "<text x=\"18\" y=\"" << (top + H - bottom) / 2 << "\" text-anchor=\"middle\" transform=\"rotate(-90 18 " << (top + H - bottom) / 2
-    << ")\">" << ylabel << "</text>\n";
-  int k = 0;
-  for (const Series& s : series) {
-    o << "<polyline fill=\"none\" stroke=\"" << s.colour << "\" stroke-width=\"1.8\" points=\"";
-    for (std::size_t i = 0; i < s.x.size(); ++i) o << X(s.x[i]) << "," << Y(s.y[i]) << " ";
-    o << "\"/>\n";
-    if (s.markers)
-      for (std::size_t i = 0; i < s.x.size(); ++i)
-        o << "<circle cx=\"" << X(s.x[i]) << "\" cy=\"" << Y(s.y[i]) << "\" r=\"3\" fill=\"" << s.colour << "\"/>\n";
-    o << "<line x1=\"" << W - r - 190 << "\" y1=\"" << top + 12 + 18 * k << "\" x2=\"" << W - r - 165 << "\" y2=\"" << top + 12 + 18 * k
-      << "\" stroke=\"" << s.colour << "\" stroke-width=\"2\"/><text x=\"" << W - r - 160 << "\" y=\"" << top + 16 + 18 * k << "\">" << s.label
-      << "</text>\n";
-    ++k;
-  }
-  o << "</svg>\n";
-  return o.str();
+// The acoustics plots: one panel, the legend inside, x over a given range.
+std::string svgPlot(const std::string& title, const std::string& xlabel, const std::string& ylabel,
+                    std::vector<core::svg::Series> series, double xlo, double xhi) {
+  core::svg::Figure f;
+  f.title = title;
+  f.plotWidth = 620;
+  f.plotHeight = 340;
+  f.marginLeft = 80;
+  f.marginTop = 10;
+  f.marginBottom = 60;
+  f.xmlDeclaration = true;
+  core::svg::Panel p;
+  p.x.label = xlabel;
+  p.x.lo = xlo;
+  p.x.hi = xhi;
+  p.x.tickCount = 8;
+  p.y.label = ylabel;
+  for (core::svg::Series& s : series) s.width = 1.8;
+  p.series = std::move(series);
+  f.panels.push_back(std::move(p));
+  return core::svg::render(f);
 }
 
 }  // namespace
@@ -316,7 +264,7 @@ Command addAcousticsCommand(CLI::App& app) {
             tt.comments = {"U_lips / U_glottis of the area function at t = " + std::to_string(in.timeVarying ? tMid : 0.0) + " s",
                            "unit: Hz, dB, rad"};
             tt.columns = {"f_hz", "magnitude_db", "phase_rad"};
-            Series tfSeries{"|U_lips / U_glottis|", "#1f5fbf", {}, {}};
+            core::svg::Series tfSeries{"|U_lips / U_glottis|", "#1f5fbf", {}, {}};
             for (double f = 20; f <= 5000; f += 10) {
               const std::complex<double> h = ac::transferFunction(mid, f, to);
               const double db = 20 * std::log10(std::abs(h));
@@ -328,7 +276,7 @@ Command addAcousticsCommand(CLI::App& app) {
                                               "frequency (Hz)", "magnitude (dB)", {tfSeries}, 0, 5000);
             // Area plot: planes numbered from the lips (plane 1), as the airway module's planes.
             auto planes = [](const ac::AreaFunction& a, const std::string& label, const std::string& colour) {
-              Series s{label, colour, {}, {}, true};
+              core::svg::Series s{label, colour, {}, {}, core::svg::Style::Line, true};
               const std::size_t n = a.area.size();
               for (std::size_t k = 0; k < n; ++k) {
                 s.x.push_back(static_cast<double>(k + 1));
@@ -336,7 +284,7 @@ Command addAcousticsCommand(CLI::App& app) {
               }
               return s;
             };
-            std::vector<Series> areaSeries = {planes(mid, "simulated", "#d62728")};
+            std::vector<core::svg::Series> areaSeries = {planes(mid, "simulated", "#d62728")};
             if (truth) areaSeries.push_back(planes(frameAt(*truth, tMid), "ground truth", "#222222"));
             const std::string areaSvg = svgPlot("Area function" + std::string(in.timeVarying ? " at t = " + std::to_string(tMid) + " s" : ""),
                                                 "plane (1 = lips)", "area (mm^2)", areaSeries, 1,

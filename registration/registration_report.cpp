@@ -7,6 +7,7 @@
 
 #include "registration/speaker_registration.h"
 #include "src/core/atomic_file.h"
+#include "src/core/svg_plot.h"
 
 namespace orosim::registration {
 
@@ -23,53 +24,37 @@ std::string num(double x, int prec = 4) {
 }
 
 std::string svgHistogram(const RegistrationReport& r) {
-  // One panel per FE component: template, transferred and repaired bars per bin.
-  const int W = 640, H = 300, left = 50, bottom = 40, top = 30;
-  std::ostringstream s;
-  const int panels = std::max<int>(1, static_cast<int>(r.quality.size()));
-  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H * panels
-    << "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+  // One panel per FE component: the template, transferred and repaired histograms as steps.
+  core::svg::Figure f;
+  f.plotWidth = 570;
+  f.plotHeight = 200;
+  f.marginLeft = 60;
+  f.marginTop = 30;
+  f.xmlDeclaration = true;
   const char* colours[] = {"#999999", "#e6a03c", "#2a6fb0"};
-  int p = 0;
   for (const auto& [name, hs] : r.quality) {
-    const int y0 = p * H;
-    int maxCount = 1;
-    std::size_t bins = 0;
-    for (const QualityHistogram& h : hs) {
-      bins = std::max(bins, h.counts.size());
-      for (int c : h.counts) maxCount = std::max(maxCount, c);
-    }
-    const double plotW = W - left - 20, plotH = H - bottom - top;
-    s << "<text x=\"" << left << "\" y=\"" << y0 + 18 << "\">" << name
-      << ": element shape (hex Knupp / tet mean ratio), elements per bin</text>\n";
-    s << "<line x1=\"" << left << "\" y1=\"" << y0 + top + plotH << "\" x2=\"" << left + plotW << "\" y2=\"" << y0 + top + plotH
-      << "\" stroke=\"black\"/>\n";
-    s << "<line x1=\"" << left << "\" y1=\"" << y0 + top << "\" x2=\"" << left << "\" y2=\"" << y0 + top + plotH
-      << "\" stroke=\"black\"/>\n";
-    s << "<text x=\"" << left - 5 << "\" y=\"" << y0 + top + 4 << "\" text-anchor=\"end\">" << maxCount << "</text>\n";
-    s << "<text x=\"" << left - 5 << "\" y=\"" << y0 + top + plotH << "\" text-anchor=\"end\">0</text>\n";
-    for (int t = 0; t <= 10; t += 2) {
-      const double x = left + plotW * t / 10.0;
-      s << "<text x=\"" << x << "\" y=\"" << y0 + top + plotH + 14 << "\" text-anchor=\"middle\">" << t / 10.0 << "</text>\n";
-    }
-    const double bw = plotW / std::max<std::size_t>(1, bins);
+    core::svg::Panel p;
+    p.title = name + ": element shape (hex Knupp / tet mean ratio), elements per bin";
+    p.x.label = "element shape";
+    p.x.lo = 0;
+    p.x.hi = 1;
+    p.y.label = "elements";
     for (std::size_t k = 0; k < hs.size(); ++k) {
       const QualityHistogram& h = hs[k];
-      for (std::size_t b = 0; b < h.counts.size(); ++b) {
-        const double hh = plotH * h.counts[b] / maxCount;
-        const double x = left + b * bw + k * bw / hs.size();
-        s << "<rect x=\"" << num(x, 6) << "\" y=\"" << num(y0 + top + plotH - hh, 6) << "\" width=\"" << num(bw / hs.size(), 6)
-          << "\" height=\"" << num(hh, 6) << "\" fill=\"" << colours[k % 3] << "\"/>\n";
-      }
-      s << "<rect x=\"" << left + 10 << "\" y=\"" << y0 + top + 6 + 14 * k << "\" width=\"10\" height=\"10\" fill=\""
-        << colours[k % 3] << "\"/><text x=\"" << left + 24 << "\" y=\"" << y0 + top + 15 + 14 * k << "\">" << h.stage
-        << ": mean " << num(h.mean) << ", min " << num(h.min) << ", inverted " << h.inverted << ", under the floor "
-        << h.failing << "</text>\n";
+      core::svg::Series s;
+      s.style = core::svg::Style::Step;
+      s.colour = colours[k % 3];
+      s.width = 1.8;
+      for (std::size_t b = 0; b <= h.counts.size(); ++b) s.x.push_back(b * h.bin);
+      s.y.assign(h.counts.begin(), h.counts.end());
+      s.label = h.stage + ": mean " + num(h.mean) + ", min " + num(h.min) + ", inverted " + std::to_string(h.inverted) +
+                ", under the floor " + std::to_string(h.failing);
+      p.series.push_back(std::move(s));
     }
-    ++p;
+    p.legend = core::svg::Legend::Below;
+    f.panels.push_back(std::move(p));
   }
-  s << "</svg>\n";
-  return s.str();
+  return core::svg::render(f);
 }
 
 }  // namespace

@@ -126,9 +126,14 @@ std::string render(const Figure& f) {
   const int columns = std::max(1, f.columns);
   const int rows = static_cast<int>((f.panels.size() + columns - 1) / columns);
   bool legendRight = false;
-  for (const Panel& p : f.panels) legendRight = legendRight || p.legend == Legend::Right;
+  int legendRows = 0;  // the most entries of a Below legend
+  for (const Panel& p : f.panels) {
+    legendRight = legendRight || p.legend == Legend::Right;
+    if (p.legend == Legend::Below)
+      legendRows = std::max<int>(legendRows, std::count_if(p.series.begin(), p.series.end(), [](const Series& s) { return !s.label.empty(); }));
+  }
   const double cellW = f.marginLeft + f.plotWidth + f.marginRight + (legendRight ? f.legendWidth : 0);
-  const double cellH = f.marginTop + f.plotHeight + f.marginBottom;
+  const double cellH = f.marginTop + f.plotHeight + f.marginBottom + (legendRows ? 14.0 * legendRows + 4 : 0);
   const double titleH = f.title.empty() ? 0 : 30;
   const double W = columns * cellW, H = titleH + std::max(1, rows) * cellH;
   std::ostringstream o;
@@ -228,7 +233,8 @@ std::string render(const Figure& f) {
       for (const Series& s : p.series)
         if (!s.label.empty()) chars = std::max(chars, s.label.size()), ++entries;
       const double boxW = 30 + 0.6 * f.fontSize * chars;
-      const double lx = p.legend == Legend::Right ? R + 20 : R - boxW - 6, ly0 = p.legend == Legend::Right ? T + 6 : T + 14;
+      const double lx = p.legend == Legend::Right ? R + 20 : p.legend == Legend::Below ? L : R - boxW - 6;
+      const double ly0 = p.legend == Legend::Right ? T + 6 : p.legend == Legend::Below ? B + f.marginBottom : T + 14;
       if (p.legend == Legend::Inside && entries > 0)
         o << "<rect class=\"legend\" x=\"" << fmt(lx - 6) << "\" y=\"" << fmt(T + 4) << "\" width=\"" << fmt(boxW + 6) << "\" height=\""
           << fmt(14.0 * entries + 6) << "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#ccc\"/>\n";

@@ -44,7 +44,9 @@ struct Mark {
   std::string label;
 };
 
-enum class Legend { Right, Inside, None };  // Right: a column beside the plot area
+// Right: a column beside the plot area; Inside: a box in its top right corner; Below: rows
+// under the x axis label (the panel grows to hold them).
+enum class Legend { Right, Inside, Below, None };
 
 struct Panel {
   std::string title;  // bold, above the plot area

@@ -85,6 +85,11 @@ TEST(SvgPlot, RendersSeriesLegendMarksAndPanels) {
   EXPECT_EQ(count(pts, ",") , 6);
   f.xmlDeclaration = true;
   EXPECT_EQ(svg::render(f).rfind("<?xml", 0), 0u);
+  // A legend below the axis: the panels grow by a row per entry (two labelled series).
+  for (svg::Panel& p : f.panels) p.legend = svg::Legend::Below;
+  const std::string below = svg::render(f);
+  ASSERT_TRUE(std::regex_search(below, m, w));
+  EXPECT_DOUBLE_EQ(std::stod(m[2]), 30 + 2 * (f.marginTop + f.plotHeight + f.marginBottom + 2 * 14 + 4));
 }
 
 TEST(SvgPlot, MismatchedSeriesSizesAreAnInputError) {

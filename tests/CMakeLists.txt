@@ -39,3 +39,13 @@ endif()
 if(TARGET orosim_cli_tests)
   add_dependencies(orosim_cli_tests orosim)
 endif()
+# The report in a real headless browser (chromium): a helper writes the fixture's pages and
+# checks chromium's dumped DOM and console log; OROSIM_NO_BROWSER=1 skips (exit 77).
+if(TARGET orosim_run_tests)
+  add_executable(orosim_report_browser_check run/browser/report_browser_check.cpp run/report_fixture.cpp run/html_check.cpp)
+  target_link_libraries(orosim_report_browser_check PRIVATE orosim_run)
+  add_test(NAME run.browser_report
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run/browser_report.sh $<TARGET_FILE:orosim_report_browser_check>
+            ${CMAKE_CURRENT_BINARY_DIR}/browser_report)
+  set_tests_properties(run.browser_report PROPERTIES LABELS "run;browser" TIMEOUT 240 SKIP_RETURN_CODE 77)
+endif()

@@ -217,17 +217,8 @@ std::string activeTable(const Json& J, const std::string& run, const std::string
                   "<th>active muscles (activation)</th></tr></thead>\n<tbody>\n";
   const Json& ph = member(member(r, "activations"), "per_phoneme");
   for (std::size_t i = 0; i < ph.size(); ++i) {
-    o += "<tr>" + cell(str(member(ph[i], "label"))) + "<td>";
-    const Json& active = member(ph[i], "active");
-    if (!active.is_array() || active.empty()) o += "none";
-    for (std::size_t k = 0; k < active.size(); ++k) {
-      const std::string n = str(active[k], "?");
-      o += (k ? ", " : "") + escape(n);
-      const auto e = std::find(names.begin(), names.end(), n);
-      if (e != names.end())
-        o += " (" + num(J, run, "activations.per_phoneme", static_cast<int>(i), "values." + std::to_string(e - names.begin()), 2, "span") + ")";
-    }
-    o += "</td></tr>\n";
+    o += "<tr>" + cell(str(member(ph[i], "label"))) + "<td>" +
+         html::activeMuscles(J, run + ".activations.per_phoneme." + std::to_string(i), names) + "</td></tr>\n";
   }
   if (!ph.is_array() || ph.empty()) o += "<tr>" + naCell() + naCell() + "</tr>\n";
   return o + "</tbody></table>\n";

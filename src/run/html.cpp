@@ -1,5 +1,6 @@
 #include "src/run/html.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -63,6 +64,21 @@ std::string meanStd(const Json& root, const std::string& meanPath, const std::st
   const Json* m = resolve(root, meanPath);
   if (!m || !m->is_number()) return naCell();
   return "<td>" + number(root, meanPath, decimals, "span") + " &#177; " + number(root, stdPath, decimals, "span") + "</td>";
+}
+
+std::string activeMuscles(const Json& root, const std::string& phonemePath, const std::vector<std::string>& exciters) {
+  static const Json none;
+  const Json* ph = resolve(root, phonemePath);
+  const Json& active = ph ? member(*ph, "active") : none;
+  if (!active.is_array() || active.empty()) return "none";
+  std::string o;
+  for (std::size_t k = 0; k < active.size(); ++k) {
+    const std::string name = active[k].is_string() ? active[k].get<std::string>() : "?";
+    o += (k ? ", " : "") + escape(name);
+    const auto e = std::find(exciters.begin(), exciters.end(), name);
+    if (e != exciters.end()) o += " (" + number(root, phonemePath + ".values." + std::to_string(e - exciters.begin()), 2, "span") + ")";
+  }
+  return o;
 }
 
 std::string base64(const std::string& bytes) {

@@ -35,6 +35,11 @@ std::string meanStd(const Json& root, const std::string& meanPath, const std::st
 std::string cell(const std::string& text, const std::string& tag = "td");
 std::string naCell(const std::string& tag = "td");
 
+// The active muscles of the phoneme at phonemePath ({"active": [names], "values": [per
+// exciter]}): "GGP (0.42), HG (0.31)", each activation a number span keyed
+// PHONEMEPATH.values.K (K: the name's index in exciters); "none" when the list is empty.
+std::string activeMuscles(const Json& root, const std::string& phonemePath, const std::vector<std::string>& exciters);
+
 std::string base64(const std::string& bytes);
 
 // An SVG document for inline use: without an XML declaration; the figure class is kept.

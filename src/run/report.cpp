@@ -94,16 +94,8 @@ std::string activationsSection(const Json& r) {
   if (!ph.is_array() || ph.empty()) o += "<tr>" + naCell() + naCell() + naCell() + naCell() + "</tr>\n";
   for (std::size_t i = 0; i < ph.size(); ++i) {
     const std::string p = idx("activations.per_phoneme", i);
-    o += "<tr>" + cell(str(member(ph[i], "label"))) + number(r, p + ".frame", 0) + number(r, p + ".time_s", 3) + "<td>";
-    const Json& active = member(ph[i], "active");
-    if (!active.is_array() || active.empty()) o += "none";
-    for (std::size_t k = 0; k < active.size(); ++k) {
-      const std::string name = str(active[k], "?");
-      o += (k ? ", " : "") + escape(name);
-      const auto e = std::find(names.begin(), names.end(), name);
-      if (e != names.end()) o += " (" + number(r, p + ".values." + std::to_string(e - names.begin()), 2, "span") + ")";
-    }
-    o += "</td></tr>\n";
+    o += "<tr>" + cell(str(member(ph[i], "label"))) + number(r, p + ".frame", 0) + number(r, p + ".time_s", 3) + "<td>" +
+         html::activeMuscles(r, p, names) + "</td></tr>\n";
   }
   return o + "</tbody></table>\n</section>\n";
 }

@@ -32,6 +32,35 @@ svg::Series line(const std::string& label, const std::string& colour, std::vecto
   return s;
 }
 
+// A panel over time from 0 up, the key frames marked.
+svg::Panel timePanel(const Json& results, const std::string& ylabel) {
+  svg::Panel p;
+  p.x.label = "time (s)";
+  p.y.label = ylabel;
+  p.y.lo = 0;
+  p.marks = keyMarks(results);
+  return p;
+}
+
+// A figure of one panel, or an empty one when the panel has no series.
+svg::Figure onePanel(svg::Panel p, double plotHeight) {
+  svg::Figure f;
+  if (p.series.empty()) return f;
+  f.plotHeight = plotHeight;
+  f.panels.push_back(std::move(p));
+  return f;
+}
+
+// Panels two by two (a panel per vowel, component or key frame).
+svg::Figure twoColumns(double plotHeight) {
+  svg::Figure f;
+  f.columns = 2;
+  f.plotWidth = 420;
+  f.plotHeight = plotHeight;
+  f.marginTop = 30;
+  return f;
+}
+
 std::string frameTitle(const Json& k) {
   std::string t = str(member(k, "label"), "?");
   if (member(k, "frame").is_number_integer()) t += "  (TF" + std::to_string(member(k, "frame").get<long>()) + ")";
@@ -69,37 +98,24 @@ svg::Figure activationsFigure(const Json& results) {
   const std::vector<double> t = html::doubles(member(a, "time_s"));
   const std::vector<std::string> names = exciterNames(results);
   if (t.empty() || names.empty()) return {};
-  svg::Figure f = inverse::activationFigure(t, activationRows(results), names, keyFrames(results), "");
-  return f;
+  return inverse::activationFigure(t, activationRows(results), names, keyFrames(results), "");
 }
 
 svg::Figure trackingFigure(const Json& results) {
   const Json& o = member(member(results, "tracking"), "over_time");
   const std::vector<double> t = html::doubles(member(o, "time_s"));
   if (t.empty()) return {};
-  svg::Panel p;
-  p.x.label = "time (s)";
-  p.y.label = "RMS error (mm)";
-  p.y.lo = 0;
-  p.marks = keyMarks(results);
+  svg::Panel p = timePanel(results, "RMS error (mm)");
   for (const auto& [key, label, colour] : {std::tuple<const char*, const char*, const char*>{"tongue_rms_mm", "tongue", "#d62728"},
                                            {"jaw_rms_mm", "jaw markers", "#1f77b4"}}) {
     const std::vector<double> y = html::doubles(member(o, key));
     if (y.size() == t.size()) p.series.push_back(line(label, colour, t, y));
   }
-  if (p.series.empty()) return {};
-  svg::Figure f;
-  f.plotHeight = 240;
-  f.panels.push_back(std::move(p));
-  return f;
+  return onePanel(std::move(p), 240);
 }
 
 svg::Figure areaFunctionFigure(const Json& results) {
-  svg::Figure f;
-  f.columns = 2;
-  f.plotWidth = 420;
-  f.plotHeight = 220;
-  f.marginTop = 30;
+  svg::Figure f = twoColumns(220);
   for (const Json& v : member(member(results, "area_function"), "vowels")) {
     svg::Panel p;
     p.title = frameTitle(v);
@@ -126,12 +142,8 @@ svg::Figure formantTracksFigure(const Json& results) {
   const Json& pf = member(member(results, "formants"), "per_frame");
   const std::vector<double> t = html::doubles(member(pf, "time_s"));
   if (t.empty()) return {};
-  svg::Panel p;
-  p.x.label = "time (s)";
-  p.y.label = "frequency (Hz)";
+  svg::Panel p = timePanel(results, "frequency (Hz)");
   p.legend = svg::Legend::Right;
-  p.y.lo = 0;
-  p.marks = keyMarks(results);
   for (const auto& [key, what, dash] : {std::tuple<const char*, const char*, const char*>{"simulated_hz", "simulated", ""},
                                         {"measured_hz", "measured", "5,3"}}) {
     const Json& rows = member(pf, key);
@@ -142,19 +154,11 @@ svg::Figure formantTracksFigure(const Json& results) {
       p.series.push_back(line("F" + std::to_string(k + 1) + " " + what, palette[k], t, y, dash));
     }
   }
-  if (p.series.empty()) return {};
-  svg::Figure f;
-  f.plotHeight = 260;
-  f.panels.push_back(std::move(p));
-  return f;
+  return onePanel(std::move(p), 260);
 }
 
 svg::Figure qualityFigure(const Json& results) {
-  svg::Figure f;
-  f.columns = 2;
-  f.plotWidth = 420;
-  f.plotHeight = 200;
-  f.marginTop = 30;
+  svg::Figure f = twoColumns(200);
   for (const Json& q : member(member(results, "registration"), "quality")) {
     svg::Panel p;
     p.title = str(member(q, "component"), "?") + " (" + str(member(q, "measure"), "shape") + ")";
@@ -181,11 +185,7 @@ svg::Figure qualityFigure(const Json& results) {
 
 svg::Figure midsagittalFigure(const Json& results) {
   const Json& m = member(results, "midsagittal");
-  svg::Figure f;
-  f.columns = 2;
-  f.plotWidth = 420;
-  f.plotHeight = 340;
-  f.marginTop = 30;
+  svg::Figure f = twoColumns(340);
   // Every member of a key frame (or of tf1_surfaces) that is an array of polylines is drawn.
   auto addPolylines = [](svg::Panel& p, const Json& set, bool reference) {
     int k = 0;

@@ -150,6 +150,7 @@ std::vector<Token> tokens(const std::string& h, std::vector<std::string>* proble
   return out;
 }
 
+// Deliberately not src/run/html.h's resolve: the check must not share the producer's bugs.
 const Json* resolvePath(const Json& root, const std::string& path) {
   const Json* j = &root;
   std::stringstream ss(path);
@@ -176,6 +177,12 @@ std::string trim(const std::string& s) {
 }
 
 }  // namespace
+
+int occurrences(const std::string& s, const std::string& what) {
+  int n = 0;
+  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
 
 std::vector<StartTag> startTags(const std::string& h) {
   std::vector<StartTag> out;

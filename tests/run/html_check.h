@@ -16,6 +16,8 @@ struct StartTag {
   std::string text;                            // the text after it up to the next tag, decoded
 };
 
+// How often `what` occurs in text.
+int occurrences(const std::string& text, const std::string& what);
 // The start tags in document order (comments, doctype, script and style content skipped).
 std::vector<StartTag> startTags(const std::string& html);
 // Every element closed in order: unbalanced or crossed tags, a stray close tag, an attribute

@@ -63,6 +63,14 @@ std::string fixtureWav() {
   return w;
 }
 
+FixtureOptions speakerB(const std::string& name) {
+  FixtureOptions o;
+  o.name = name;
+  o.scale = 1.12;
+  o.phase = 0.06;
+  return o;
+}
+
 Json reportFixture(const FixtureOptions& o) {
   Json r;
   r["format"] = "orosim-results";

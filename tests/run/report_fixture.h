@@ -17,6 +17,8 @@ struct FixtureOptions {
 };
 
 nlohmann::ordered_json reportFixture(const FixtureOptions& options = {});
+// A second speaker: 12 % larger anatomy, bursts 60 ms later.
+FixtureOptions speakerB(const std::string& name = "speaker B");
 // A valid 16-bit mono WAV of a 200 Hz tone, 0.05 s at 8 kHz.
 std::string fixtureWav();
 

@@ -27,11 +27,7 @@ std::string join(const std::vector<std::string>& v) {
   return o;
 }
 
-int count(const std::string& s, const std::string& what) {
-  int n = 0;
-  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
-  return n;
-}
+int count(const std::string& s, const std::string& what) { return test::occurrences(s, what); }
 
 // The markup of the <figure id=ID> .. </figure>.
 std::string figureOf(const std::string& html, const std::string& id) {
@@ -47,20 +43,26 @@ std::set<std::string> keysOf(const std::string& html) {
   return k;
 }
 
+// The page's tags balanced and its numbers those of root (at least minNumbers of them);
+// returns its data-keys.
+std::set<std::string> checkPage(const std::string& html, const Json& root, int minNumbers) {
+  EXPECT_TRUE(test::structureProblems(html).empty()) << join(test::structureProblems(html));
+  int checked = 0;
+  const auto problems = test::numberProblems(html, root, &checked);
+  EXPECT_TRUE(problems.empty()) << join(problems);
+  EXPECT_GE(checked, minNumbers);
+  return keysOf(html);
+}
+
 }  // namespace
 
 TEST(RunReport, PageIsWellFormedAndEveryNumberIsTheJsonsRounded) {
   const Json r = test::reportFixture();
   const std::string html = run::reportHtml(r, {test::fixtureWav(), {}});
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
-  EXPECT_TRUE(test::structureProblems(html).empty()) << join(test::structureProblems(html));
-  int checked = 0;
-  const auto problems = test::numberProblems(html, r, &checked);
-  EXPECT_TRUE(problems.empty()) << join(problems);
   // 6 components x 5 numbers, 2 quality rows x 6, 4 key frames x (2 + 2 x 4) + 5 overall, 4
   // phonemes x 2 plus their active muscles, 2 vowels x (1 + 9) + 1, stages, audio, summary.
-  EXPECT_GT(checked, 150);
-  const std::set<std::string> keys = keysOf(html);
+  const std::set<std::string> keys = checkPage(html, r, 150);
   for (const char* k : {"registration.components.0.after_mean_mm", "registration.components.5.before_std_mm",
                         "registration.quality.1.registered.inverted", "tracking.key_frames.3.tongue.mean_mm",
                         "tracking.key_frames.2.jaw.max_mm", "tracking.tongue_std_mm", "formants.vowels.1.error_percent.2",
@@ -240,11 +242,7 @@ TEST(RunCompare, CorrelationsOfTheActivationCourses) {
     EXPECT_EQ(c["samples"], 101);
   }
   // Speaker B: bursts 60 ms later, a different anatomy; one exciter renamed (in one run only).
-  test::FixtureOptions ob;
-  ob.name = "speaker B";
-  ob.phase = 0.06;
-  ob.scale = 1.12;
-  Json b = test::reportFixture(ob);
+  Json b = test::reportFixture(test::speakerB());
   b["activations"]["exciters"][26] = "OH";
   const Json j = run::compareJson(a, b);
   ASSERT_EQ(j["correlation"].size(), 28u);
@@ -273,20 +271,11 @@ TEST(RunCompare, CorrelationsOfTheActivationCourses) {
 }
 
 TEST(RunCompare, PageSetsTheRunsSideBySide) {
-  test::FixtureOptions ob;
-  ob.name = "speaker <B>";
-  ob.phase = 0.06;
-  ob.scale = 1.12;
+  test::FixtureOptions ob = test::speakerB("speaker <B>");
   ob.jaw = false;
   const Json a = test::reportFixture(), b = test::reportFixture(ob);
   const std::string html = run::compareHtml(a, b);
-  EXPECT_TRUE(test::structureProblems(html).empty()) << join(test::structureProblems(html));
-  const Json root = run::compareJson(a, b);
-  int checked = 0;
-  const auto problems = test::numberProblems(html, root, &checked);
-  EXPECT_TRUE(problems.empty()) << join(problems);
-  EXPECT_GT(checked, 150);
-  const std::set<std::string> keys = keysOf(html);
+  const std::set<std::string> keys = checkPage(html, run::compareJson(a, b), 150);
   for (const char* k : {"a.registration.components.2.after_mean_mm", "b.registration.components.2.after_mean_mm",
                         "a.tracking.key_frames.1.tongue.mean_mm", "b.tracking.key_frames.1.tongue.mean_mm",
                         "a.formants.vowels.0.simulated_hz.1", "b.formants.vowels.0.error_percent.1", "correlation.0.r",

@@ -33,12 +33,6 @@ void spit(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
-int count(const std::string& s, const std::string& what) {
-  int n = 0;
-  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
-  return n;
-}
-
 std::string tamper(std::string html) {
   // A displayed number that is not the JSON's.
   const std::size_t k = html.find("data-key=\"tracking.tongue_mean_mm\"");
@@ -52,10 +46,7 @@ std::string tamper(std::string html) {
 }
 
 int write(const std::string& dir, bool tampered) {
-  test::FixtureOptions ob;
-  ob.name = "speaker B <&\">";
-  ob.phase = 0.06;
-  ob.scale = 1.12;
+  test::FixtureOptions ob = test::speakerB("speaker B <&\">");
   ob.measured = false;
   const Json a = test::reportFixture(), b = test::reportFixture(ob);
   std::string report = run::reportHtml(a, {test::fixtureWav(), {}});
@@ -73,7 +64,7 @@ int check(const std::string& jsonPath, const std::string& htmlPath, const std::s
   std::vector<std::string> problems;
   if (dom.find("</html>") == std::string::npos) problems.push_back("dom: no </html> (did chromium dump the page?)");
   for (const std::string& p : test::consoleProblems(err)) problems.push_back(p);
-  const int figures = count(html, "<svg");
+  const int figures = test::occurrences(html, "<svg");
   for (const std::string& p : test::figureProblems(dom, figures)) problems.push_back("figures: " + p);
   int inPage = 0, inDom = 0;
   test::numberProblems(html, root, &inPage);

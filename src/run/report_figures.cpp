@@ -122,6 +122,7 @@ svg::Figure areaFunctionFigure(const Json& results) {
     p.x.label = "plane (1 = lips)";
     p.y.label = "area (mm^2)";
     p.y.lo = 0;
+    p.legend = svg::Legend::Below;
     for (const auto& [key, label, colour] : {std::tuple<const char*, const char*, const char*>{"simulated_mm2", "simulated", "#d62728"},
                                              {"measured_mm2", "measured", "#222222"}}) {
       const std::vector<double> y = html::doubles(member(v, key));
@@ -219,7 +220,7 @@ svg::Figure midsagittalFigure(const Json& results) {
     p.x.label = "x (mm)";
     p.y.label = "z (mm)";
     p.equalAspect = true;
-    p.legend = svg::Legend::Inside;
+    p.legend = svg::Legend::Below;
     addPolylines(p, member(m, "tf1_surfaces"), true);
     addPolylines(p, k, false);
     if (!p.series.empty()) f.panels.push_back(std::move(p));

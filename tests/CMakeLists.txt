@@ -36,6 +36,7 @@ orosim_test_suite(inverse LIBS orosim_inverse)
 orosim_test_suite(motion LIBS orosim_motion)
 orosim_test_suite(registration LIBS orosim_registration orosim_template orosim_model orosim_phantom)
 orosim_test_suite(phantom LIBS orosim_phantom orosim_fem TIMEOUT 900)
+orosim_test_suite(run LIBS orosim_run)
 orosim_test_suite(cli LIBS orosim_core nlohmann_json::nlohmann_json)
 orosim_test_suite(integration LIBS orosim_phantom orosim_core TIMEOUT 900)
 if(TARGET orosim_integration_tests)
@@ -57,4 +58,14 @@ if(TARGET orosim_pipeline_tests)
 endif()
 if(TARGET orosim_cli_tests)
   add_dependencies(orosim_cli_tests orosim)
+endif()
+# The report in a real headless browser (chromium): a helper writes the fixture's pages and
+# checks chromium's dumped DOM and console log; OROSIM_NO_BROWSER=1 skips (exit 77).
+if(TARGET orosim_run_tests)
+  add_executable(orosim_report_browser_check run/browser/report_browser_check.cpp run/report_fixture.cpp run/html_check.cpp)
+  target_link_libraries(orosim_report_browser_check PRIVATE orosim_run)
+  add_test(NAME run.browser_report
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run/browser_report.sh $<TARGET_FILE:orosim_report_browser_check>
+            ${CMAKE_CURRENT_BINARY_DIR}/browser_report)
+  set_tests_properties(run.browser_report PROPERTIES LABELS "run;browser" TIMEOUT 240 SKIP_RETURN_CODE 77)
 endif()

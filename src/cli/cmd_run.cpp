@@ -1,11 +1,16 @@
 // orosim run: the main job (docs/run.md): register the template to the speaker, process the
 // motion, inverse-simulate the utterance, the acoustics, and the report.
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "src/cli/commands.h"
 #include "src/cli/run_pipeline.h"
+#include "src/core/atomic_file.h"
 #include "src/core/error.h"
+#include "src/core/log.h"
+#include "src/run/report.h"
 
 namespace orosim::cli {
 
@@ -26,6 +31,47 @@ Command addRunCommand(CLI::App& app) {
             }
             if (o->speaker.empty() || o->out.empty()) throw InputError("run: --speaker and --out are required (or --print-config)");
             return runPipeline(*o);
+          }};
+}
+
+namespace {
+
+nlohmann::ordered_json readResults(const std::string& runDir) {
+  const std::filesystem::path p = std::filesystem::is_directory(runDir) ? std::filesystem::path(runDir) / "results.json"
+                                                                        : std::filesystem::path(runDir);
+  std::ifstream in(p);
+  if (!in) throw InputError(p.string() + ": no results.json (is " + runDir + " a finished orosim run directory?)");
+  try {
+    return nlohmann::ordered_json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(p.string() + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+}
+
+}  // namespace
+
+Command addCompareCommand(CLI::App& app) {
+  struct Opts {
+    std::string a, b, out;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("compare", "Two runs side by side (e.g. two speakers' motor equivalence): registration, "
+                                                "tracking, formants, activations per muscle group and their correlation");
+  sub->add_option("run_a", o->a, "First run directory (or its results.json)")->required();
+  sub->add_option("run_b", o->b, "Second run directory (or its results.json)")->required();
+  sub->add_option("--out", o->out, "The compare page to write (default RUN_A/compare.html); compare.json beside it");
+  return {sub, [o]() {
+            const nlohmann::ordered_json a = readResults(o->a), b = readResults(o->b);
+            const std::string html = run::compareHtml(a, b);
+            std::filesystem::path out = o->out.empty() ? std::filesystem::path(o->a) / "compare.html" : std::filesystem::path(o->out);
+            if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+            core::writeFileAtomic(out.string(), html);
+            std::filesystem::path js = out;
+            js.replace_extension(".json");
+            core::writeFileAtomic(js.string(), run::compareJson(a, b).dump(1) + "\n");
+            core::logInfo() << "compare: " << a["speaker"].value("name", "?") << " vs " << b["speaker"].value("name", "?") << " -> "
+                            << out.string() << ", " << js.string();
+            return 0;
           }};
 }
 

@@ -20,5 +20,6 @@ Command addPhantomCommand(CLI::App& app);
 Command addMotionCommand(CLI::App& app);
 Command addRegisterCommand(CLI::App& app);
 Command addRunCommand(CLI::App& app);
+Command addCompareCommand(CLI::App& app);
 
 }  // namespace orosim::cli

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
       orosim::cli::addMotionCommand(app),
       orosim::cli::addRegisterCommand(app),
       orosim::cli::addRunCommand(app),
+      orosim::cli::addCompareCommand(app),
   };
   try {
     app.parse(argc, argv);

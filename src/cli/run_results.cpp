@@ -19,10 +19,7 @@
 #include "src/core/io_surface.h"
 #include "src/core/io_vtk.h"
 #include "src/core/mesh_section.h"
-#if __has_include("src/run/report.h")  // until the report module lands
 #include "src/run/report.h"
-#define OROSIM_HAVE_REPORT 1
-#endif
 
 namespace orosim::cli {
 
@@ -357,11 +354,9 @@ void writeRunOutputs(const std::string& outDir, const nlohmann::ordered_json& re
       e.push_back({f.time, (fs::path("stages") / "inverse" / f.file).generic_string(), 0});
     core::writePvd((out / "tongue.pvd").string(), e);
   }
-#ifdef OROSIM_HAVE_REPORT
   run::ReportAssets assets;
   if (fs::exists(S / "acoustics" / "speech.wav")) assets.wav = readText(S / "acoustics" / "speech.wav");
   run::writeReport(outDir, results, assets);
-#endif
 }
 
 }  // namespace orosim::cli

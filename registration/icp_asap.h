@@ -54,7 +54,17 @@ struct SimilarityIcpOptions {
   bool allowScale = true;     // false: rigid
   int maxIterations = 60;
   double tolerance = 1e-7;    // stop when the mean distance changes by less (relative) or is 1e-12 of the diagonal
-  CorrespondenceOptions correspondence{true, 3.0, 90};
+  // Symmetric pairs, 3 x median distance rejection above the default floor, and a laxer
+  // normal test than ICP + ASAP's (90 deg: the start may be turned). Named members: the
+  // positional {true, 3.0, 90} this replaced put the 90 into rejectFloor (no pair closer than
+  // 90 mm was ever rejected, and the normal limit stayed 60 deg).
+  CorrespondenceOptions correspondence = [] {
+    CorrespondenceOptions c;
+    c.symmetric = true;
+    c.rejectFactor = 3.0;
+    c.maxNormalAngleDeg = 90;
+    return c;
+  }();
 };
 
 struct SimilarityIcpResult {

@@ -150,6 +150,53 @@ TEST(SimilarityIcp, UndoesKnownSimilarity) {
   EXPECT_NEAR(q.transform.s, 1.15, 1e-4);
 }
 
+// The pre-alignment's pairs reject by distance like ICP + ASAP's: a known similarity of the
+// tongue with the outlier blob of DistanceRejectionIgnoresOutlierBlob in the target is
+// undone exactly. With the rejection floor at 90 mm (what the positional
+// correspondence{true, 3.0, 90} once set instead of the 90 deg normal limit) the blob's pairs
+// are kept and pull the fit off.
+TEST(SimilarityIcp, DefaultPairsRejectAnOutlierBlob) {
+  const SimilarityIcpOptions defaults;
+  EXPECT_LT(defaults.correspondence.rejectFloor, 0);  // the default floor (2 x mean edge)
+  EXPECT_EQ(defaults.correspondence.maxNormalAngleDeg, 90);
+  EXPECT_EQ(defaults.correspondence.rejectFactor, 3.0);
+  EXPECT_TRUE(defaults.correspondence.symmetric);
+  const core::TriMesh tmpl = tongueSurfaceMm();
+  Similarity T;
+  T.R = Eigen::AngleAxisd(0.4, Vec3(0.2, 0.9, -0.3).normalized()).toRotationMatrix();
+  T.s = 1.08;
+  T.t = Vec3(-6, 9, 14);
+  const core::TriMesh clean = transformed(tmpl, T);
+  core::TriMesh target = clean;
+  Vec3 tip = clean.vertices[0];
+  const Vec3 ax = T.R * Vec3::UnitX();  // the tongue's anterior direction in the target
+  for (const Vec3& v : clean.vertices)
+    if (v.dot(ax) > tip.dot(ax)) tip = v;
+  const core::TriMesh blob = uvSphere(tip + 24 * ax, 4, 8, 14);
+  const int offset = static_cast<int>(target.vertices.size());
+  target.vertices.insert(target.vertices.end(), blob.vertices.begin(), blob.vertices.end());
+  for (const auto& f : blob.faces) target.faces.push_back({f[0] + offset, f[1] + offset, f[2] + offset});
+  const auto errors = [&](const SimilarityIcpResult& r, double& deg, double& mm) {
+    deg = Eigen::AngleAxisd(r.transform.R * T.R.transpose()).angle() * 180 / M_PI;
+    mm = surfaceDistance(transformed(tmpl, r.transform), clean).symmetricMean;
+  };
+  double deg = 0, mm = 0, degOld = 0, mmOld = 0;
+  const SimilarityIcpResult r = alignSimilarity(tmpl, target);
+  errors(r, deg, mm);
+  SimilarityIcpOptions old = defaults;
+  old.correspondence.rejectFloor = 90;
+  old.correspondence.maxNormalAngleDeg = 60;
+  const SimilarityIcpResult q = alignSimilarity(tmpl, target, old);
+  errors(q, degOld, mmOld);
+  std::printf("similarity ICP with an outlier blob (%zu vertices): default pairs %d fits, rotation error %.2e deg, scale %.6f "
+              "(true 1.08), %.2e mm from the true surface; floor 90 mm: %.3f deg, scale %.4f, %.3f mm\n",
+              blob.vertices.size(), r.iterations, deg, r.transform.s, mm, degOld, q.transform.s, mmOld);
+  EXPECT_LT(deg, 1e-3);
+  EXPECT_NEAR(r.transform.s, 1.08, 1e-5);
+  EXPECT_LT(mm, 1e-3);
+  EXPECT_GT(mmOld, 0.1);
+}
+
 TEST(IcpAsap, RejectsBadOptions) {
   const core::TriMesh tmpl = tongueSurfaceMm();
   IcpAsapOptions o;

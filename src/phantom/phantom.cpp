@@ -284,13 +284,9 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
     cbox.extend(cbox.min() - Vec3::Constant(10));
     cbox.extend(cbox.max() + Vec3::Constant(10));
     const core::Image cgrid = makeGrid(cbox, o.cineSpacing, 1);
-    std::normal_distribution<double> rn(0, o.cineNoise);
     for (int tf = 1; tf <= o.utterance.frames; ++tf) {
       core::Image img = occupancy(mesh, frames[tf - 1], cgrid, 2);
-      for (float& v : img.data) {
-        const double s = 60 + 140 * v, re = s + rn(rng), im = rn(rng);
-        v = static_cast<float>(std::lround(std::sqrt(re * re + im * im)));
-      }
+      cineIntensities(img, o.cineNoise, rng);
       img.description = "cine TF " + std::to_string(tf);
       const std::string path = out.file("cine/" + tfName("tf", tf, ".nii.gz"));
       core::writeNifti(path, img, core::NiftiDatatype::Int16);

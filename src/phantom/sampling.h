@@ -44,6 +44,43 @@ std::vector<std::optional<core::MaterialPoint>> voxelMaterialPoints(const core::
 // Fraction of each voxel inside the (deformed) mesh, sampled at `sub`^3 points per voxel.
 core::Image occupancy(const core::VolumeMesh& mesh, const std::vector<core::Vec3>& nodes, const core::Image& grid, int sub);
 
+// Fraction of each voxel of `grid` (axis-aligned: the affine's linear part diagonal) inside a
+// closed, outward surface (mm): per voxel sub x sub lines along the grid's z axis, on each the
+// exact inside length from the surface's crossings (winding number; a tie rule counts a line
+// through an edge or a vertex once). Unlike the mesh overload, no point location: cheap
+// enough for sub = 4 on a whole jaw. InputError for a rotated grid, sub < 1, or a surface that
+// is not closed and consistently oriented (a line whose winding does not return to 0).
+core::Image occupancy(const core::TriMesh& closedSurface, const core::Image& grid, int sub);
+
+// The cine volumes' contrast (the phantom's): background and tissue intensities.
+constexpr double kCineBackground = 60, kCineTissue = 200;
+// In place: occupancy v -> background + (tissue - background) v with Rician noise of sigma
+// (magnitude of a complex Gaussian), rounded to integers like the phantom's cine volumes.
+void cineIntensities(core::Image& image, double sigma, std::mt19937& rng);
+
+// The level set {image = level} of a scalar image (voxels above the level inside) as a closed
+// outward surface (mm): marching tetrahedra (core::meshImplicit) over the trilinear
+// interpolation of the voxel centres, at the shortest voxel edge. InputError when no voxel is
+// above the level, or one on the image's border is (the object would be cut open).
+core::TriMesh isoSurface(const core::Image& image, double level);
+
+// A structure segmented from a cine-like volume: the closed surface voxelised at `spacing`
+// (grid over its box plus two voxels, occupancy with sub = 4 lines per voxel and axis),
+// cine intensities with Rician noise `cineNoise`, and the iso-surface halfway between
+// background and tissue. mm.
+core::TriMesh segmentedSurface(const core::TriMesh& closedSurface, const core::Vec3& spacing, double cineNoise, std::mt19937& rng);
+
+// The solid of thickness `depth` behind an open, consistently oriented surface (on the side
+// its normals point away from): the sheet, its copy offset by -depth along the vertex normals,
+// and walls along its boundary. Closed and outward where depth stays under the sheet's
+// curvature radius. For segmenting a sheet (the palate) like a solid.
+core::TriMesh solidBehind(const core::TriMesh& sheet, double depth);
+
+// The faces of `surface` whose centroid lies within maxDistance of `reference` and whose
+// normal is within maxAngleDeg of the reference face's normal there (re-indexed, unused
+// vertices dropped): the side of a segmented solidBehind(sheet) that the sheet describes.
+core::TriMesh facingPart(const core::TriMesh& surface, const core::TriMesh& reference, double maxDistance, double maxAngleDeg);
+
 // A bone seen in part: drops the `missing` fraction of vertices with the largest projection
 // on `direction`, keeps faces whose corners all remain, adds Gaussian noise (sigma, mm) to
 // the kept vertices and `outliers` (fraction of the kept count) uniform points in the box

@@ -37,13 +37,9 @@ void writeSpeakerExtras(const PhantomOptions& o, const core::VolumeMesh& mesh, c
     box.extend(box.max() + Vec3::Constant(10));
     const core::Image grid = makeGrid(box, Vec3::Constant(o.cineIsotropicSpacing), 1);
     std::mt19937 rng(o.seed * 7u + 3u);
-    std::normal_distribution<double> rn(0, o.cineNoise);
     for (int tf = 1; tf <= nTf; ++tf) {
       core::Image img = occupancy(mesh, frames[tf - 1], grid, 2);
-      for (float& v : img.data) {
-        const double s = 60 + 140 * v, re = s + (o.cineNoise > 0 ? rn(rng) : 0.0), im = o.cineNoise > 0 ? rn(rng) : 0.0;
-        v = static_cast<float>(std::lround(std::sqrt(re * re + im * im)));
-      }
+      cineIntensities(img, o.cineNoise, rng);
       img.description = "cine TF " + std::to_string(tf) + " isotropic";
       const std::string path = out.file("cine/" + numbered("iso", tf, ".nii.gz"));
       core::writeNifti(path, img, core::NiftiDatatype::Int16);

@@ -1,6 +1,8 @@
-// Distances from points to a triangle surface (exact point-triangle distances, triangles
-// bucketed in a uniform grid and searched in growing shells), and the mean symmetric surface
-// distance used to report registration accuracy. Unit: that of the inputs.
+// Distances from points to a triangle surface (exact point-triangle distances over the
+// bounding-volume tree of core::TriangleTree; it replaced a uniform grid searched in growing
+// shells, whose cost grew with the fourth power of the distance: a template 100 mm from a
+// speaker given in other axes took 55 s to measure), and the mean symmetric surface distance
+// used to report registration accuracy. Unit: that of the inputs.
 #pragma once
 #include <array>
 #include <vector>
@@ -18,11 +20,7 @@ class SurfaceDistance {
   core::Vec3 closestPoint(const core::Vec3& p) const;
 
  private:
-  const core::TriMesh& mesh_;
-  core::Vec3 lo_;
-  double h_ = 1;
-  std::array<int, 3> dims_{};
-  std::vector<int> start_, tri_;
+  core::TriangleTree tree_;  // its own copy of the surface
 };
 
 // Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).

@@ -1,6 +1,6 @@
-// Point-to-surface distances: the grid search against a brute-force scan of every triangle,
-// the point-triangle primitive against dense sampling of the triangle, and a sphere against
-// its analytic distance.
+// Point-to-surface distances: the tree search (near and 150 mm away) against a brute-force
+// scan of every triangle, the point-triangle primitive against dense sampling of the
+// triangle, and a sphere against its analytic distance.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -32,25 +32,26 @@ TEST(SurfaceDistance, ClosestPointOnTriangleAgainstDenseSampling) {
   EXPECT_LT(worst, 0.05);  // sample spacing about 4/300
 }
 
-TEST(SurfaceDistance, GridSearchEqualsBruteForceAndSphereIsAnalytic) {
+TEST(SurfaceDistance, TreeSearchEqualsBruteForceNearAndFarAndSphereIsAnalytic) {
   const double R = 10;
   const core::TriMesh sphere = core::meshImplicit([&](const Vec3& p) { return p.norm() - R; }, Vec3::Constant(-R),
                                                   Vec3::Constant(R), 0.8);
   const SurfaceDistance sd(sphere);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-25, 25);
-  double worstGrid = 0, worstSphere = 0;
-  for (int k = 0; k < 300; ++k) {
-    const Vec3 p(u(rng), u(rng), u(rng));
+  double worstTree = 0, worstSphere = 0;
+  for (int k = 0; k < 400; ++k) {
+    Vec3 p(u(rng), u(rng), u(rng));
+    if (k >= 300) p = 150 * p.normalized();  // far: a surface in other axes
     double brute = 1e300;
     for (const auto& f : sphere.faces)
       brute = std::min(brute, (closestPointOnTriangle(p, sphere.vertices[f[0]], sphere.vertices[f[1]], sphere.vertices[f[2]]) - p).norm());
-    worstGrid = std::max(worstGrid, std::abs(sd.distance(p) - brute));
+    worstTree = std::max(worstTree, std::abs(sd.distance(p) - brute));
     worstSphere = std::max(worstSphere, std::abs(sd.distance(p) - std::abs(p.norm() - R)));
   }
-  std::printf("sphere R = 10 (%zu faces, h = 0.8): |grid - brute force| <= %.1e, |distance - ||p| - R|| <= %.3f\n",
-              sphere.faces.size(), worstGrid, worstSphere);
-  EXPECT_LT(worstGrid, 1e-12);
+  std::printf("sphere R = 10 (%zu faces, h = 0.8): |tree - brute force| <= %.1e, |distance - ||p| - R|| <= %.3f\n",
+              sphere.faces.size(), worstTree, worstSphere);
+  EXPECT_LT(worstTree, 1e-12);
   EXPECT_LT(worstSphere, 0.05);  // chord error of the tessellation, about h^2 / (8 R)
   // Two concentric spheres 1 apart: the symmetric mean distance is 1.
   core::TriMesh bigger = sphere;

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 
+#include "registration/point_set.h"
 #include "registration/surface_distance.h"
 #include "src/core/error.h"
 #include "src/core/surface_ops.h"
@@ -105,29 +107,127 @@ void principalFrame(const core::TriMesh& m, Vec3& c, Eigen::Matrix3d& axes, doub
   rms = std::sqrt(C.trace());
 }
 
+// The screening of one start T (updated in place): symmetric similarity ICP of point samples,
+// pm (moving) to the target surface and pt (target) to the moving surface, mapped back through
+// T^-1 so both trees are built once; a pair farther than 3 x its direction's median is left out
+// of the fit. Returns the mean distance of all pairs at the returned T.
+double screenStart(const std::vector<Vec3>& pm, const core::TriangleTree& movingTree, const std::vector<Vec3>& pt,
+                   const core::TriangleTree& targetTree, Similarity& T, const SimilarityIcpOptions& o) {
+  double mean = 0, last = std::numeric_limits<double>::infinity();
+  const std::size_t nf = pm.size();
+  for (int it = 0;; ++it) {
+    std::vector<Vec3> p, q;
+    std::vector<double> d;
+    for (const Vec3& x : pm) {
+      Vec3 y;
+      d.push_back(targetTree.distance(T(x), &y));
+      p.push_back(x), q.push_back(y);
+    }
+    const Eigen::Matrix3d Rt = T.R.transpose();
+    for (const Vec3& y : pt) {
+      Vec3 x;
+      movingTree.distance(Rt * (y - T.t) / T.s, &x);
+      d.push_back((T(x) - y).norm());
+      p.push_back(x), q.push_back(y);
+    }
+    mean = std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
+    if (it >= o.searchIterations || std::abs(last - mean) <= 1e-4 * mean) break;
+    last = mean;
+    const auto median = [&](std::size_t b, std::size_t e) {
+      std::vector<double> x(d.begin() + b, d.begin() + e);
+      std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+      return x[x.size() / 2];
+    };
+    const double mf = median(0, nf), mb = median(nf, d.size());
+    std::vector<Vec3> ps, qs;
+    for (std::size_t k = 0; k < d.size(); ++k)
+      if (d[k] <= 3 * (k < nf ? mf : mb) + 1e-12) ps.push_back(p[k]), qs.push_back(q[k]);
+    T = fitSimilarity(ps, qs, {}, o.allowScale);
+  }
+  return mean;
+}
+
+std::vector<Vec3> farthestSamples(const core::TriMesh& m, int count) {
+  std::vector<Vec3> out;
+  for (int i : farthestPointSample(toPointSet(m.vertices), count)) out.push_back(m.vertices[i]);
+  return out;
+}
+
 }  // namespace
+
+std::vector<Eigen::Matrix3d> axisRotations() {
+  std::vector<Eigen::Matrix3d> out;
+  const int perms[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1}, {0, 2, 1}, {2, 1, 0}, {1, 0, 2}};
+  for (const auto& pm : perms)
+    for (int signs = 0; signs < 8; ++signs) {
+      Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
+      for (int c = 0; c < 3; ++c) R(pm[c], c) = (signs >> c) & 1 ? -1.0 : 1.0;
+      if (R.determinant() > 0) out.push_back(R);
+    }
+  return out;
+}
+
+Eigen::Matrix3d nearestAxisRotation(const Eigen::Matrix3d& R) {
+  Eigen::Matrix3d best = Eigen::Matrix3d::Identity();
+  double bestTrace = -std::numeric_limits<double>::infinity();
+  for (const Eigen::Matrix3d& Q : axisRotations())
+    if ((Q.transpose() * R).trace() > bestTrace) bestTrace = (Q.transpose() * R).trace(), best = Q;
+  return best;
+}
 
 SimilarityIcpResult alignSimilarity(const core::TriMesh& moving, const core::TriMesh& target, const SimilarityIcpOptions& o) {
   requireOutward(moving, "similarity ICP moving surface");
   const TargetSurface tgt(target);
-  if (!o.principalAxes) return similarityIcp(moving, tgt, Similarity{}, o);
+  if (!o.principalAxes && !o.axisRotations) return similarityIcp(moving, tgt, Similarity{}, o);
+  if (o.axisRotations && (o.searchPoints < 3 || o.searchIterations < 0))
+    throw InputError("similarity ICP options: the orientation search needs searchPoints >= 3 and searchIterations >= 0 (got " +
+                     std::to_string(o.searchPoints) + ", " + std::to_string(o.searchIterations) + ")");
   Vec3 cm, ct;
   Eigen::Matrix3d Am, At;
   double rm, rt;
   principalFrame(moving, cm, Am, rm);
   principalFrame(target, ct, At, rt);
+  const double s0 = o.allowScale ? rt / rm : 1.0;
+  const auto about = [&](const Eigen::Matrix3d& R) {  // R about the centroids, the RMS radii's scale
+    Similarity T0;
+    T0.R = R;
+    T0.s = s0;
+    T0.t = ct - T0.s * (T0.R * cm);
+    return T0;
+  };
+  std::vector<Similarity> starts;
+  if (o.principalAxes) {
+    // The proper flips of the principal axes: diag(1,1,1), (1,-1,-1), (-1,1,-1), (-1,-1,1).
+    const double flips[4][3] = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+    for (const auto& f : flips) starts.push_back(about(At * Eigen::Vector3d(f[0], f[1], f[2]).asDiagonal() * Am.transpose()));
+  } else {
+    starts.push_back(Similarity{});
+  }
   SimilarityIcpResult best;
   best.meanDistance = std::numeric_limits<double>::infinity();
-  // The proper flips of the principal axes: diag(1,1,1), (1,-1,-1), (-1,1,-1), (-1,-1,1).
-  const double flips[4][3] = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
-  for (const auto& f : flips) {
-    Similarity T0;
-    T0.R = At * Eigen::Vector3d(f[0], f[1], f[2]).asDiagonal() * Am.transpose();
-    T0.s = o.allowScale ? rt / rm : 1.0;
-    T0.t = ct - T0.s * (T0.R * cm);
-    const SimilarityIcpResult r = similarityIcp(moving, tgt, T0, o);
-    if (r.meanDistance < best.meanDistance) best = r;
+  if (!o.axisRotations) {  // every start refined
+    for (const Similarity& T0 : starts) {
+      SimilarityIcpResult r = similarityIcp(moving, tgt, T0, o);
+      r.start = T0;
+      if (r.meanDistance < best.meanDistance) best = r;
+    }
+    best.candidates = static_cast<int>(starts.size());
+    return best;
   }
+  for (const Eigen::Matrix3d& R : axisRotations()) starts.push_back(about(R));
+  const std::vector<Vec3> pm = farthestSamples(moving, o.searchPoints), pt = farthestSamples(target, o.searchPoints);
+  const core::TriangleTree movingTree(moving);
+  double bestScore = std::numeric_limits<double>::infinity();
+  Similarity chosen, screened;
+  for (const Similarity& T0 : starts) {
+    Similarity T = T0;
+    const double score = screenStart(pm, movingTree, pt, tgt.tree(), T, o);
+    if (score < bestScore) bestScore = score, chosen = T0, screened = T;
+  }
+  best = similarityIcp(moving, tgt, screened, o);  // refined from where the screening left it
+  best.start = chosen;
+  best.candidates = static_cast<int>(starts.size());
+  best.searchScore = bestScore;
   return best;
 }
 

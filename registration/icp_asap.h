@@ -9,7 +9,9 @@
 // A similarity pre-alignment (alignSimilarity) brings the template near the target first:
 // centroids and principal axes (the four proper sign choices, each refined by similarity
 // ICP, the one with the smallest mean symmetric distance kept), then symmetric
-// point-to-point similarity ICP (Umeyama fits). Unit: that of the inputs (mm for MRI data).
+// point-to-point similarity ICP (Umeyama fits). An orientation search (axisRotations) adds
+// the 24 axis-aligned rotations as candidates, screened on point samples, the best refined.
+// Unit: that of the inputs (mm for MRI data).
 #pragma once
 #include <vector>
 
@@ -51,6 +53,15 @@ IcpAsapResult registerIcpAsap(const core::TriMesh& templ, const core::TriMesh& t
 
 struct SimilarityIcpOptions {
   bool principalAxes = true;  // false: start from the identity
+  // Orientation search: the 24 rotations that map the coordinate axes onto each other (quarter
+  // and half turns: another lab's MRI axes), about the centroids with the RMS radii's scale,
+  // are candidates too (with the principal axes' or the identity). Every candidate is screened
+  // by a similarity ICP of `searchPoints` farthest-point samples of each surface to the other
+  // surface (at most `searchIterations` fits), and the one with the smallest mean symmetric
+  // sample distance is refined by the full ICP.
+  bool axisRotations = false;
+  int searchPoints = 300;
+  int searchIterations = 20;
   bool allowScale = true;     // false: rigid
   int maxIterations = 60;
   double tolerance = 1e-7;    // stop when the mean distance changes by less (relative) or is 1e-12 of the diagonal
@@ -71,7 +82,16 @@ struct SimilarityIcpResult {
   Similarity transform;       // moving -> target
   double meanDistance = 0;    // mean symmetric vertex distance after alignment
   int iterations = 0;         // similarity fits of the chosen start
+  Similarity start;           // the chosen start (candidate) before ICP
+  int candidates = 1;         // starts tried
+  double searchScore = -1;    // orientation search: the chosen candidate's screening score (mean sample distance); -1 without
 };
+
+// The 24 proper rotations that permute the coordinate axes and flip their signs (det +1), the
+// identity first.
+std::vector<Eigen::Matrix3d> axisRotations();
+// The one of them nearest R (largest trace of Q^T R): the quarter and half turns in R.
+Eigen::Matrix3d nearestAxisRotation(const Eigen::Matrix3d& R);
 
 SimilarityIcpResult alignSimilarity(const core::TriMesh& moving, const core::TriMesh& target,
                                     const SimilarityIcpOptions& options = {});

@@ -119,9 +119,12 @@ std::string registrationReportJson(const RegistrationReport& r) {
                         {"centreline_points", f.centrelinePoints}, {"surfaces", f.surfaces},
                         {"max_muscle_length_change", f.maxMuscleLengthChange}};
   const Similarity& s = r.preAlignment;
+  const auto degrees = [](const Eigen::Matrix3d& R) { return std::acos(std::clamp((R.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI; };
   j["pre_alignment"] = {{"scale", s.s},
                         {"translation_mm", {s.t[0], s.t[1], s.t[2]}},
-                        {"rotation_deg", std::acos(std::clamp((s.R.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI}};
+                        {"rotation_deg", degrees(s.R)},
+                        {"candidates", r.preAlignmentCandidates},
+                        {"start_rotation_deg", degrees(r.preAlignmentStart.R)}};
   j["warnings"] = r.warnings;
   j["seconds"] = r.seconds;
   nlohmann::json seed = nlohmann::json::array();

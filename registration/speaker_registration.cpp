@@ -241,8 +241,12 @@ SpeakerRegistrationResult registerSpeaker(const core::LoadedModel& templ, const 
       if (e.target && !e.target->partial) a.push_back(&e.surface), b.push_back(&e.checkedTarget);
     if (o.preAlign && !a.empty()) {
       SimilarityIcpOptions so;
-      so.principalAxes = false;
-      rep.preAlignment = alignSimilarity(unionOf(a), unionOf(b), so).transform;
+      so.principalAxes = o.orientationSearch;
+      so.axisRotations = o.orientationSearch;
+      const SimilarityIcpResult pre = alignSimilarity(unionOf(a), unionOf(b), so);
+      rep.preAlignment = pre.transform;
+      rep.preAlignmentStart = pre.start;
+      rep.preAlignmentCandidates = pre.candidates;
     }
   }
   rep.seconds["pre-alignment"] = seconds(t0);
@@ -279,7 +283,7 @@ SpeakerRegistrationResult registerSpeaker(const core::LoadedModel& templ, const 
         // did not, the CPD field only extrapolates: those vertices get a weight that decays
         // with their distance to the data, and anatomy transfer shapes them instead.
         const core::TriMesh data = faceSurface(e.checkedTarget);
-        const SurfaceDistance toData(data);  // keeps a reference
+        const SurfaceDistance toData(data);
         for (const Vec3& v : e.correspondence) {
           const double d = toData.distance(v) / o.partialSupport;
           e.correspondenceWeight.push_back(std::exp(-0.5 * d * d));
@@ -339,6 +343,7 @@ SpeakerRegistrationResult registerSpeaker(const core::LoadedModel& templ, const 
     e.group = best;
     groups[best].members.push_back(e.name);
   }
+  const Eigen::Matrix3d axes = nearestAxisRotation(rep.preAlignment.R);
   for (std::size_t g = 0; g < groups.size(); ++g) {
     std::vector<TransferPart> parts;
     std::vector<Entity*> members;
@@ -346,6 +351,10 @@ SpeakerRegistrationResult registerSpeaker(const core::LoadedModel& templ, const 
     for (Entity& e : ents) {
       if (e.group != static_cast<int>(g)) continue;
       TransferPart p = e.kind == "component" ? TransferPart::fromVolume(e.name, e.volume) : TransferPart::fromSurface(e.name, e.surface);
+      // Rest positions in the speaker's axes (the quarter and half turns of the pre-alignment;
+      // ESmooth compares edge vectors with the rest's, so a speaker given in other axes would
+      // otherwise pay for the turn: palate 0.034 -> 0.086 mm under a half turn).
+      for (Vec3& v : p.rest) v = axes * v;
       if (!e.correspondence.empty())
         for (std::size_t k = 0; k < e.correspondence.size(); ++k) {
           p.corrVertex.push_back(e.kind == "component" ? e.boundaryNodes[k] : static_cast<int>(k));
@@ -443,6 +452,9 @@ SpeakerRegistrationResult registerSpeaker(const core::LoadedModel& templ, const 
   std::vector<std::vector<std::string>> keys(groups.size());
   for (const Entity& e : ents) keys[e.group].push_back(e.key);
   res.model = transferFunctionality(templ, moved, keys, &rep.functionality, o.functionality);
+  // A speaker given in other axes gets gravity in those axes: it turns with the quarter and
+  // half turns of the pre-alignment, not with its few degrees of head posture.
+  res.model.spec.gravity = axes * templ.spec.gravity;
   rep.seconds["functionality transfer"] = seconds(t0);
   rep.seconds["total"] = seconds(tAll);
   return res;

@@ -82,6 +82,12 @@ struct SpeakerRegistrationOptions {
   // exp(-d^2 / 2 r^2) in anatomy transfer, r = partialSupport (mm; 0: weight 1 everywhere).
   double partialSupport = 2.0;
   bool preAlign = true;  // similarity pre-alignment (from the identity: the speaker in the template's frame roughly)
+  // The pre-alignment searches over orientations: the principal axes' four starts and the 24
+  // axis-aligned rotations (a speaker whose MRI axes differ from the template's by quarter or
+  // half turns), screened on point samples, the best refined (SimilarityIcpOptions::
+  // axisRotations). Off: from the identity only. Either way the model's gravity turns with
+  // the quarter and half turns of the pre-alignment's rotation (nearestAxisRotation).
+  bool orientationSearch = true;
   double histogramBin = 0.05;  // element-quality histogram bin width
 };
 
@@ -126,6 +132,8 @@ struct RegistrationReport {
   std::map<std::string, MeshRepairReport> repair;
   FunctionalityTransferReport functionality;
   Similarity preAlignment;
+  Similarity preAlignmentStart;         // the orientation the search chose, before ICP
+  int preAlignmentCandidates = 0;       // starts tried (0: no pre-alignment)
   std::vector<std::string> warnings;
   std::map<std::string, double> seconds;  // wall time per stage
 };

@@ -197,6 +197,62 @@ TEST(SimilarityIcp, DefaultPairsRejectAnOutlierBlob) {
   EXPECT_GT(mmOld, 0.1);
 }
 
+TEST(SimilarityIcp, AxisRotationsAreTheTwentyFourProperSignedPermutations) {
+  const std::vector<Eigen::Matrix3d> rs = axisRotations();
+  ASSERT_EQ(rs.size(), 24u);
+  EXPECT_TRUE(rs.front().isIdentity());
+  for (std::size_t a = 0; a < rs.size(); ++a) {
+    EXPECT_NEAR(rs[a].determinant(), 1.0, 1e-15);
+    EXPECT_TRUE((rs[a] * rs[a].transpose()).isIdentity(1e-15));
+    for (std::size_t b = 0; b < a; ++b) EXPECT_GT((rs[a] - rs[b]).norm(), 1.0);  // all different
+  }
+}
+
+// The orientation search: a warped tongue (3 mm, x 1.05) given in turned axes (a half turn
+// about z, as ArtiSynth's frame; a quarter turn about y; a quarter turn about x after one about
+// z, then 25 deg off about an oblique axis) is aligned as the unturned one is from the
+// identity; from the identity alone the turned ones are not.
+TEST(SimilarityIcp, OrientationSearchAlignsTurnedAxesLikeTheUnturned) {
+  const core::TriMesh tmpl = tongueSurfaceMm();
+  const GaussianWarp warp(tmpl.vertices, 8, 20.0, 3.0, 17);
+  core::TriMesh target0 = warp(tmpl);
+  target0.scale(1.05);
+  SimilarityIcpOptions fromIdentity;
+  fromIdentity.principalAxes = false;
+  const SimilarityIcpResult a0 = alignSimilarity(tmpl, target0, fromIdentity);
+  SimilarityIcpOptions search = fromIdentity;  // the identity and the 24 axis rotations
+  search.axisRotations = true;
+  const auto aa = [](double deg, const Vec3& axis) { return Eigen::AngleAxisd(deg * M_PI / 180, axis.normalized()).toRotationMatrix(); };
+  const std::pair<const char*, Eigen::Matrix3d> turns[] = {
+      {"half turn about z", aa(180, Vec3::UnitZ())},
+      {"quarter turn about y", aa(90, Vec3::UnitY())},
+      {"quarter turns about z then x, 25 deg oblique", aa(25, Vec3(1, 2, -1)) * aa(90, Vec3::UnitX()) * aa(90, Vec3::UnitZ())}};
+  std::printf("unturned, from the identity: %d fits, mean distance %.4f mm\n", a0.iterations, a0.meanDistance);
+  for (const auto& [name, R] : turns) {
+    const Vec3 shift(40, -25, 60);
+    core::TriMesh target = target0;
+    for (Vec3& v : target.vertices) v = R * v + shift;
+    const SimilarityIcpResult r = alignSimilarity(tmpl, target, search);
+    const SimilarityIcpResult q = alignSimilarity(tmpl, target, fromIdentity);
+    const Eigen::Matrix3d expected = R * a0.transform.R;
+    const double err = Eigen::AngleAxisd(r.transform.R * expected.transpose()).angle() * 180 / M_PI;
+    const double errT = (r.transform.t - (R * a0.transform.t + shift)).norm();
+    const double errIdentity = Eigen::AngleAxisd(q.transform.R * expected.transpose()).angle() * 180 / M_PI;
+    std::printf("%s: %d candidates, chosen start %.1f deg from the truth (screening %.3f mm), %d fits: rotation error %.2e deg, "
+                "translation %.2e mm, mean distance %.4f mm; from the identity alone: %.1f deg off, %.2f mm\n",
+                name, r.candidates, Eigen::AngleAxisd(r.start.R * expected.transpose()).angle() * 180 / M_PI, r.searchScore,
+                r.iterations, err, errT, r.meanDistance, errIdentity, q.meanDistance);
+    EXPECT_EQ(r.candidates, 25);
+    EXPECT_LT(err, 0.05);
+    EXPECT_LT(errT, 0.05);
+    EXPECT_NEAR(r.transform.s, a0.transform.s, 1e-4);
+    EXPECT_NEAR(r.meanDistance, a0.meanDistance, 1e-3);
+    EXPECT_GT(errIdentity, 20);
+  }
+  search.searchPoints = 2;
+  EXPECT_THROW(alignSimilarity(tmpl, target0, search), InputError);
+}
+
 TEST(IcpAsap, RejectsBadOptions) {
   const core::TriMesh tmpl = tongueSurfaceMm();
   IcpAsapOptions o;

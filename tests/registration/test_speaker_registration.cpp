@@ -304,5 +304,59 @@ TEST_F(KnownWarp, RecoveredQualityKeptFunctionalityCompleteAndSimulates) {
   }
 }
 
+// A speaker given in another lab's axes: the known-warp speaker turned (and moved 80 mm) is
+// registered with the orientation search within the known warp's bound of the turned truth,
+// and the model's gravity turns with it. From the identity alone (orientationSearch off) the
+// same pre-alignment ends far off (SimilarityIcp.OrientationSearchAlignsTurnedAxesLikeTheUnturned).
+class TurnedAxes : public ::testing::TestWithParam<std::string> {};
+
+Eigen::Matrix3d turn(const std::string& name) {
+  const auto aa = [](double deg, const Vec3& axis) { return Eigen::AngleAxisd(deg * M_PI / 180, axis.normalized()).toRotationMatrix(); };
+  if (name == "HalfTurnAboutZ") return aa(180, Vec3::UnitZ());  // ArtiSynth's axes: x posterior, y right
+  if (name == "QuarterTurnAboutY") return aa(90, Vec3::UnitY());  // x and z exchanged: supine axes
+  return aa(20, Vec3(1, 2, -1)) * aa(90, Vec3::UnitX()) * aa(90, Vec3::UnitZ());  // two quarter turns, 20 deg oblique
+}
+
+TEST_P(TurnedAxes, KnownWarpInTurnedAxesIsRecoveredWithinAThirdOfAMillimetre) {
+  const core::LoadedModel& t = testing::checkedInTemplate();
+  const GaussianWarp warp(allVerticesMm(t), 10, 25, 3.0, 41);
+  Warped s = warpedSpeaker(t, warp, 1.04);
+  const Eigen::Matrix3d R = turn(GetParam());
+  const Vec3 shift(40, -50, 50);
+  const auto move = [&](core::TriMesh& m) {
+    for (Vec3& v : m.vertices) v = R * v + shift;
+  };
+  for (SpeakerSurface& sp : s.surfaces) move(sp.mesh);
+  for (auto& [name, m] : s.truth) move(m);
+  const SpeakerRegistrationResult r = registerSpeaker(t, s.surfaces);
+  const RegistrationReport& rep = r.report;
+  const auto deg = [](const Eigen::Matrix3d& A) { return Eigen::AngleAxisd(A).angle() * 180 / M_PI; };
+  std::printf("known warp turned (%s): pre-alignment from %d candidates, start %.1f deg from the turn, result %.2f deg from it, "
+              "scale %.4f; %.1f s\n",
+              GetParam().c_str(), rep.preAlignmentCandidates, deg(rep.preAlignmentStart.R * R.transpose()),
+              deg(rep.preAlignment.R * R.transpose()), rep.preAlignment.s, rep.seconds.at("total"));
+  testing::printReport(rep);
+  for (const auto& [name, truthMesh] : s.truth) {
+    const SurfaceDistanceStats after = surfaceDistance(testing::entitySurface(r.model, name), truthMesh);
+    std::printf("  %-9s mean symmetric surface distance to the turned truth %.3f mm (max %.3f)\n", name.c_str(), after.symmetricMean,
+                after.max);
+    EXPECT_LT(after.symmetricMean, 0.3) << name;
+  }
+  EXPECT_LT(deg(rep.preAlignment.R * R.transpose()), 5);  // the warp tilts the best similarity a little
+  // Gravity turns with the quarter and half turns (the oblique 20 deg are posture, not axes).
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  for (const Eigen::Matrix3d& A : axisRotations())
+    if (deg(A * R.transpose()) < 45) Q = A;
+  std::printf("  gravity (%.2f %.2f %.2f), the template's turned by the axis part of the turn (%.2f %.2f %.2f)\n", r.model.spec.gravity.x(),
+              r.model.spec.gravity.y(), r.model.spec.gravity.z(), (Q * t.spec.gravity).x(), (Q * t.spec.gravity).y(), (Q * t.spec.gravity).z());
+  EXPECT_LT((r.model.spec.gravity - Q * t.spec.gravity).norm(), 1e-12);
+  const auto& hs = rep.quality.at("tongue");
+  EXPECT_EQ(hs.back().inverted, 0);
+  EXPECT_EQ(hs.back().failing, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Lab, TurnedAxes, ::testing::Values("HalfTurnAboutZ", "QuarterTurnAboutY", "ObliqueAfterTwoQuarterTurns"),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+
 }  // namespace
 }  // namespace orosim::registration

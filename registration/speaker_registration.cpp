@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <set>
 
 #include "registration/surface_distance.h"
@@ -48,17 +49,9 @@ struct Entity {
 };
 
 core::TriMesh faceSurface(const core::TriMesh& m) {  // only vertices that faces use (drops outliers)
-  std::vector<int> id(m.vertices.size(), -1);
-  core::TriMesh out;
-  for (const auto& f : m.faces) {
-    std::array<int, 3> g{};
-    for (int k = 0; k < 3; ++k) {
-      if (id[f[k]] < 0) id[f[k]] = static_cast<int>(out.vertices.size()), out.vertices.push_back(m.vertices[f[k]]);
-      g[k] = id[f[k]];
-    }
-    out.faces.push_back(g);
-  }
-  return out;
+  std::vector<int> all(m.faces.size());
+  std::iota(all.begin(), all.end(), 0);
+  return core::faceSubset(m, all);
 }
 
 core::TriMesh unionOf(const std::vector<const core::TriMesh*>& ms) {

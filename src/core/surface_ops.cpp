@@ -69,4 +69,19 @@ Eigen::AlignedBox3d boundingBox(const std::vector<Vec3>& pts) {
   return b;
 }
 
+TriMesh faceSubset(const TriMesh& m, const std::vector<int>& faces) {
+  std::vector<int> id(m.vertices.size(), -1);
+  TriMesh out;
+  for (int f : faces) {
+    std::array<int, 3> g{};
+    for (int k = 0; k < 3; ++k) {
+      const int v = m.faces.at(f)[k];
+      if (id[v] < 0) id[v] = static_cast<int>(out.vertices.size()), out.vertices.push_back(m.vertices[v]);
+      g[k] = id[v];
+    }
+    out.faces.push_back(g);
+  }
+  return out;
+}
+
 }  // namespace orosim::core

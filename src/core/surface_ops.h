@@ -33,4 +33,8 @@ SurfaceTopology surfaceTopology(const TriMesh& m);
 
 Eigen::AlignedBox3d boundingBox(const std::vector<Vec3>& pts);
 
+// The faces of m with the given indices and only the vertices they use (renumbered in order
+// of first use): a part of a surface, or (all faces) a surface without unreferenced vertices.
+TriMesh faceSubset(const TriMesh& m, const std::vector<int>& faces);
+
 }  // namespace orosim::core

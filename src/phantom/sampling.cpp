@@ -300,22 +300,17 @@ core::TriMesh facingPart(const core::TriMesh& surface, const core::TriMesh& refe
   const auto normalOf = [](const core::TriMesh& m, const std::array<int, 3>& f) {
     return Vec3((m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]));
   };
-  core::TriMesh out;
-  std::vector<int> id(surface.vertices.size(), -1);
-  for (const auto& f : surface.faces) {
+  std::vector<int> keep;
+  for (std::size_t fi = 0; fi < surface.faces.size(); ++fi) {
+    const auto& f = surface.faces[fi];
     const Vec3 c = (surface.vertices[f[0]] + surface.vertices[f[1]] + surface.vertices[f[2]]) / 3;
     const core::TriangleTree::Hit hit = tree.nearest(c);
     if (hit.face < 0 || hit.distance > maxDistance) continue;
     const Vec3 a = normalOf(surface, f), b = normalOf(reference, reference.faces[hit.face]);
     if (!(a.norm() > 0 && b.norm() > 0) || a.dot(b) < cosMax * a.norm() * b.norm()) continue;
-    std::array<int, 3> g{};
-    for (int k = 0; k < 3; ++k) {
-      if (id[f[k]] < 0) id[f[k]] = static_cast<int>(out.vertices.size()), out.vertices.push_back(surface.vertices[f[k]]);
-      g[k] = id[f[k]];
-    }
-    out.faces.push_back(g);
+    keep.push_back(static_cast<int>(fi));
   }
-  return out;
+  return core::faceSubset(surface, keep);
 }
 
 core::TriMesh partialSurface(const core::TriMesh& bone, const Vec3& direction, double missing, double outliers, double sigma,

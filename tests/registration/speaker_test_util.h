@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "registration/speaker_registration.h"
+#include "registration/surface_distance.h"
 #include "src/core/model_loader.h"
 #include "src/template/generator.h"
 
@@ -47,6 +49,21 @@ inline core::TriMesh entitySurface(const core::LoadedModel& m, const std::string
   if (name == "airway") return mm(m.airway);
   ADD_FAILURE() << "no entity " << name;
   return {};
+}
+
+// For each (entity, true surface in mm): the mean symmetric surface distance of the template's
+// and of the registered model's surface to the truth, printed ("to WHAT"); the model's must be
+// under `bound` and, where the template was more than 0.5 mm off, under the template's.
+inline void expectNearTruth(const core::LoadedModel& templ, const core::LoadedModel& model,
+                            const std::vector<std::pair<std::string, core::TriMesh>>& truth, double bound, const char* what) {
+  for (const auto& [name, truthMesh] : truth) {
+    const SurfaceDistanceStats before = surfaceDistance(entitySurface(templ, name), truthMesh);
+    const SurfaceDistanceStats after = surfaceDistance(entitySurface(model, name), truthMesh);
+    std::printf("  %-9s mean symmetric surface distance to %s %.3f -> %.3f mm (max %.2f)\n", name.c_str(), what,
+                before.symmetricMean, after.symmetricMean, after.max);
+    EXPECT_LT(after.symmetricMean, bound) << name;
+    if (before.symmetricMean > 0.5) EXPECT_LT(after.symmetricMean, before.symmetricMean) << name;
+  }
 }
 
 inline void printSeedComparison() {

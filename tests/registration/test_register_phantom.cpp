@@ -48,15 +48,10 @@ TEST_P(RegisterPhantom, SpeakerSampledLikeMriWithinOneMillimetre) {
   testing::printReport(r.report);
   testing::printSeedComparison();
   // Against the speaker's own model (not the sampled surfaces): complete bones included.
-  for (const std::string name : {"tongue", "palate", "airway", "mandible", "hyoid"}) {
-    const core::TriMesh truthMesh = testing::entitySurface(truth, name);
-    const SurfaceDistanceStats before = surfaceDistance(testing::entitySurface(t, name), truthMesh);
-    const SurfaceDistanceStats after = surfaceDistance(testing::entitySurface(r.model, name), truthMesh);
-    std::printf("  %-9s mean symmetric surface distance to the speaker's model %.3f -> %.3f mm (max %.2f)\n", name.c_str(),
-                before.symmetricMean, after.symmetricMean, after.max);
-    EXPECT_LT(after.symmetricMean, 1.0) << name;
-    if (before.symmetricMean > 0.5) EXPECT_LT(after.symmetricMean, before.symmetricMean) << name;
-  }
+  std::vector<std::pair<std::string, core::TriMesh>> truthSurfaces;
+  for (const std::string name : {"tongue", "palate", "airway", "mandible", "hyoid"})
+    truthSurfaces.emplace_back(name, testing::entitySurface(truth, name));
+  testing::expectNearTruth(t, r.model, truthSurfaces, 1.0, "the speaker's model");
   // Functional points against the speaker model's own (same generator, same names).
   double lsum = 0, lworst = 0;
   int ln = 0;

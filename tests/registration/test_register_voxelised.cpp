@@ -90,14 +90,7 @@ TEST_P(RegisterVoxelised, WarpedSpeakerSegmentedFromCineWithinOneMillimetre) {
   const double cpuRegister = double(std::clock() - c1) / CLOCKS_PER_SEC;
   testing::printReport(r.report);
   testing::printSeedComparison();
-  for (const auto& [name, truth] : s.truth) {
-    const SurfaceDistanceStats before = surfaceDistance(testing::entitySurface(t, name), truth);
-    const SurfaceDistanceStats after = surfaceDistance(testing::entitySurface(r.model, name), truth);
-    std::printf("  %-9s mean symmetric surface distance to the true warped surface %.3f -> %.3f mm (max %.2f)\n", name.c_str(),
-                before.symmetricMean, after.symmetricMean, after.max);
-    EXPECT_LT(after.symmetricMean, 1.0) << name;
-    if (before.symmetricMean > 0.5) EXPECT_LT(after.symmetricMean, before.symmetricMean) << name;
-  }
+  testing::expectNearTruth(t, r.model, {s.truth.begin(), s.truth.end()}, 1.0, "the true warped surface");
   const auto& hs = r.report.quality.at("tongue");
   EXPECT_EQ(hs.back().inverted, 0);
   EXPECT_EQ(hs.back().failing, 0);

@@ -224,6 +224,11 @@ SimilarityIcpResult alignSimilarity(const core::TriMesh& moving, const core::Tri
     const double score = screenStart(pm, movingTree, pt, tgt.tree(), T, o);
     if (score < bestScore) bestScore = score, chosen = T0, screened = T;
   }
+  if (!o.principalAxes && nearestAxisRotation(screened.R).isIdentity()) {
+    // The winner keeps the moving surface's axes: refined from the identity itself, so a
+    // surface already in the target's axes is aligned exactly as without the search.
+    chosen = screened = Similarity{};
+  }
   best = similarityIcp(moving, tgt, screened, o);  // refined from where the screening left it
   best.start = chosen;
   best.candidates = static_cast<int>(starts.size());

@@ -58,7 +58,9 @@ struct SimilarityIcpOptions {
   // are candidates too (with the principal axes' or the identity). Every candidate is screened
   // by a similarity ICP of `searchPoints` farthest-point samples of each surface to the other
   // surface (at most `searchIterations` fits), and the one with the smallest mean symmetric
-  // sample distance is refined by the full ICP.
+  // sample distance is refined by the full ICP; without principalAxes, a winner that keeps the
+  // moving surface's axes (nearestAxisRotation the identity) is refined from the identity, as
+  // without the search.
   bool axisRotations = false;
   int searchPoints = 300;
   int searchIterations = 20;

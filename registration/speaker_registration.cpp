@@ -234,7 +234,7 @@ SpeakerRegistrationResult registerSpeaker(const core::LoadedModel& templ, const 
       if (e.target && !e.target->partial) a.push_back(&e.surface), b.push_back(&e.checkedTarget);
     if (o.preAlign && !a.empty()) {
       SimilarityIcpOptions so;
-      so.principalAxes = o.orientationSearch;
+      so.principalAxes = false;  // the identity is the start unless the search finds other axes
       so.axisRotations = o.orientationSearch;
       const SimilarityIcpResult pre = alignSimilarity(unionOf(a), unionOf(b), so);
       rep.preAlignment = pre.transform;

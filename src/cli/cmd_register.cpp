@@ -19,6 +19,7 @@ Command addRegisterCommand(CLI::App& app) {
   struct Opts {
     std::string templ = "data/template", speaker, out;
     double tolerance = -1;
+    bool noOrientationSearch = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("register", "Register the template to a speaker's TF1 surfaces: ICP + ASAP and CPD "
@@ -27,6 +28,9 @@ Command addRegisterCommand(CLI::App& app) {
   sub->add_option("--speaker", o->speaker, "Speaker dataset directory (manifest.json, surfaces in mm)")->required();
   sub->add_option("--out", o->out, "Speaker model directory to write (model.json, meshes, registration report)")->required();
   sub->add_option("--surface-tolerance", o->tolerance, "How far FE repair may move surface nodes off the speaker's surface before they are snapped back, mm (0.3)");
+  sub->add_flag("--no-orientation-search", o->noOrientationSearch,
+                "Pre-align from the identity only (the speaker in the template's axes) instead of also trying the 24 "
+                "axis-aligned rotations and the principal axes");
   return {sub, [o]() {
             namespace fs = std::filesystem;
             const std::string modelPath =
@@ -39,6 +43,7 @@ Command addRegisterCommand(CLI::App& app) {
             core::validateDatasetData(d);
             registration::SpeakerRegistrationOptions opt;
             if (o->tolerance >= 0) opt.repair.surfaceTolerance = o->tolerance;
+            opt.orientationSearch = !o->noOrientationSearch;
             registration::SpeakerRegistrationResult r =
                 registration::registerSpeaker(templ, registration::readSpeakerSurfaces(d), opt);
             r.report.speaker = d.dir;

@@ -73,10 +73,13 @@ TEST(RegisterCli, TemplateSurfacesGiveAModelThatLoads) {
     EXPECT_LT(c["registered"]["mean_mm"].get<double>(), 0.2) << c["name"];
   }
   EXPECT_EQ(rep["element_quality"]["tongue"].size(), 3u);
-  // A second run replaces the directory it wrote.
+  EXPECT_EQ(rep["pre_alignment"]["candidates"].get<int>(), 25);  // the orientation search: the identity and 24 turns
+  // A second run replaces the directory it wrote; without the orientation search one start.
   EXPECT_EQ(run("register --speaker " + d.string() + " --out " + out.string() + " --template " + std::string(OROSIM_SOURCE_DIR) +
-                "/data/template").code,
+                "/data/template --no-orientation-search").code,
             0);
+  std::ifstream again(out / "registration.json");
+  EXPECT_EQ(nlohmann::json::parse(again)["pre_alignment"]["candidates"].get<int>(), 1);
 }
 
 TEST(RegisterCli, BadInputsExitTwoNamingFileAndComponent) {

@@ -38,6 +38,7 @@ int runMotion(const MotionJob& job);
 struct RegisterJob {
   std::string templ = "data/template", speaker, out;
   double tolerance = -1;
+  bool noOrientationSearch = false;
 };
 int runRegister(const RegisterJob& job);
 

@@ -33,7 +33,7 @@ nlohmann::ordered_json defaultRunConfig() {
   std::ostringstream w;
   w << cs.trackingWeight << "," << cs.activationWeight << "," << cs.dampingWeight;
   json c;
-  c["register"] = {{"surface_tolerance_mm", 0.3}};
+  c["register"] = {{"surface_tolerance_mm", 0.3}, {"orientation_search", true}};
   c["motion"] = {{"source", "fields"},      {"points", 40},          {"left_half", false},   {"radius_mm", 2.0},
                  {"key_frames_only", false}, {"interpolation", "linear"}, {"jaw", true},     {"harp_stride", 3}};
   c["inverse"] = {{"step_s", 0.01},           {"qp", "ipopt"},         {"weights", w.str()},
@@ -304,6 +304,7 @@ int runPipeline(const RunJob& job) {
            r.speaker = d.dir;
            r.out = dir.string();
            r.tolerance = cfg["register"]["surface_tolerance_mm"].get<double>();
+           r.noOrientationSearch = !cfg["register"]["orientation_search"].get<bool>();
            runRegister(r);
          });
   const fs::path speakerModel = st.path("register") / "model.json";

@@ -150,6 +150,109 @@ TEST(SimilarityIcp, UndoesKnownSimilarity) {
   EXPECT_NEAR(q.transform.s, 1.15, 1e-4);
 }
 
+// The pre-alignment's pairs reject by distance like ICP + ASAP's: a known similarity of the
+// tongue with the outlier blob of DistanceRejectionIgnoresOutlierBlob in the target is
+// undone exactly. With the rejection floor at 90 mm (what the positional
+// correspondence{true, 3.0, 90} once set instead of the 90 deg normal limit) the blob's pairs
+// are kept and pull the fit off.
+TEST(SimilarityIcp, DefaultPairsRejectAnOutlierBlob) {
+  const SimilarityIcpOptions defaults;
+  EXPECT_LT(defaults.correspondence.rejectFloor, 0);  // the default floor (2 x mean edge)
+  EXPECT_EQ(defaults.correspondence.maxNormalAngleDeg, 90);
+  EXPECT_EQ(defaults.correspondence.rejectFactor, 3.0);
+  EXPECT_TRUE(defaults.correspondence.symmetric);
+  const core::TriMesh tmpl = tongueSurfaceMm();
+  Similarity T;
+  T.R = Eigen::AngleAxisd(0.4, Vec3(0.2, 0.9, -0.3).normalized()).toRotationMatrix();
+  T.s = 1.08;
+  T.t = Vec3(-6, 9, 14);
+  const core::TriMesh clean = transformed(tmpl, T);
+  core::TriMesh target = clean;
+  Vec3 tip = clean.vertices[0];
+  const Vec3 ax = T.R * Vec3::UnitX();  // the tongue's anterior direction in the target
+  for (const Vec3& v : clean.vertices)
+    if (v.dot(ax) > tip.dot(ax)) tip = v;
+  const core::TriMesh blob = uvSphere(tip + 24 * ax, 4, 8, 14);
+  const int offset = static_cast<int>(target.vertices.size());
+  target.vertices.insert(target.vertices.end(), blob.vertices.begin(), blob.vertices.end());
+  for (const auto& f : blob.faces) target.faces.push_back({f[0] + offset, f[1] + offset, f[2] + offset});
+  const auto errors = [&](const SimilarityIcpResult& r, double& deg, double& mm) {
+    deg = Eigen::AngleAxisd(r.transform.R * T.R.transpose()).angle() * 180 / M_PI;
+    mm = surfaceDistance(transformed(tmpl, r.transform), clean).symmetricMean;
+  };
+  double deg = 0, mm = 0, degOld = 0, mmOld = 0;
+  const SimilarityIcpResult r = alignSimilarity(tmpl, target);
+  errors(r, deg, mm);
+  SimilarityIcpOptions old = defaults;
+  old.correspondence.rejectFloor = 90;
+  old.correspondence.maxNormalAngleDeg = 60;
+  const SimilarityIcpResult q = alignSimilarity(tmpl, target, old);
+  errors(q, degOld, mmOld);
+  std::printf("similarity ICP with an outlier blob (%zu vertices): default pairs %d fits, rotation error %.2e deg, scale %.6f "
+              "(true 1.08), %.2e mm from the true surface; floor 90 mm: %.3f deg, scale %.4f, %.3f mm\n",
+              blob.vertices.size(), r.iterations, deg, r.transform.s, mm, degOld, q.transform.s, mmOld);
+  EXPECT_LT(deg, 1e-3);
+  EXPECT_NEAR(r.transform.s, 1.08, 1e-5);
+  EXPECT_LT(mm, 1e-3);
+  EXPECT_GT(mmOld, 0.1);
+}
+
+TEST(SimilarityIcp, AxisRotationsAreTheTwentyFourProperSignedPermutations) {
+  const std::vector<Eigen::Matrix3d> rs = axisRotations();
+  ASSERT_EQ(rs.size(), 24u);
+  EXPECT_TRUE(rs.front().isIdentity());
+  for (std::size_t a = 0; a < rs.size(); ++a) {
+    EXPECT_NEAR(rs[a].determinant(), 1.0, 1e-15);
+    EXPECT_TRUE((rs[a] * rs[a].transpose()).isIdentity(1e-15));
+    for (std::size_t b = 0; b < a; ++b) EXPECT_GT((rs[a] - rs[b]).norm(), 1.0);  // all different
+  }
+}
+
+// The orientation search: a warped tongue (3 mm, x 1.05) given in turned axes (a half turn
+// about z, as ArtiSynth's frame; a quarter turn about y; a quarter turn about x after one about
+// z, then 25 deg off about an oblique axis) is aligned as the unturned one is from the
+// identity; from the identity alone the turned ones are not.
+TEST(SimilarityIcp, OrientationSearchAlignsTurnedAxesLikeTheUnturned) {
+  const core::TriMesh tmpl = tongueSurfaceMm();
+  const GaussianWarp warp(tmpl.vertices, 8, 20.0, 3.0, 17);
+  core::TriMesh target0 = warp(tmpl);
+  target0.scale(1.05);
+  SimilarityIcpOptions fromIdentity;
+  fromIdentity.principalAxes = false;
+  const SimilarityIcpResult a0 = alignSimilarity(tmpl, target0, fromIdentity);
+  SimilarityIcpOptions search = fromIdentity;  // the identity and the 24 axis rotations
+  search.axisRotations = true;
+  const auto aa = [](double deg, const Vec3& axis) { return Eigen::AngleAxisd(deg * M_PI / 180, axis.normalized()).toRotationMatrix(); };
+  const std::pair<const char*, Eigen::Matrix3d> turns[] = {
+      {"half turn about z", aa(180, Vec3::UnitZ())},
+      {"quarter turn about y", aa(90, Vec3::UnitY())},
+      {"quarter turns about z then x, 25 deg oblique", aa(25, Vec3(1, 2, -1)) * aa(90, Vec3::UnitX()) * aa(90, Vec3::UnitZ())}};
+  std::printf("unturned, from the identity: %d fits, mean distance %.4f mm\n", a0.iterations, a0.meanDistance);
+  for (const auto& [name, R] : turns) {
+    const Vec3 shift(40, -25, 60);
+    core::TriMesh target = target0;
+    for (Vec3& v : target.vertices) v = R * v + shift;
+    const SimilarityIcpResult r = alignSimilarity(tmpl, target, search);
+    const SimilarityIcpResult q = alignSimilarity(tmpl, target, fromIdentity);
+    const Eigen::Matrix3d expected = R * a0.transform.R;
+    const double err = Eigen::AngleAxisd(r.transform.R * expected.transpose()).angle() * 180 / M_PI;
+    const double errT = (r.transform.t - (R * a0.transform.t + shift)).norm();
+    const double errIdentity = Eigen::AngleAxisd(q.transform.R * expected.transpose()).angle() * 180 / M_PI;
+    std::printf("%s: %d candidates, chosen start %.1f deg from the truth (screening %.3f mm), %d fits: rotation error %.2e deg, "
+                "translation %.2e mm, mean distance %.4f mm; from the identity alone: %.1f deg off, %.2f mm\n",
+                name, r.candidates, Eigen::AngleAxisd(r.start.R * expected.transpose()).angle() * 180 / M_PI, r.searchScore,
+                r.iterations, err, errT, r.meanDistance, errIdentity, q.meanDistance);
+    EXPECT_EQ(r.candidates, 25);
+    EXPECT_LT(err, 0.05);
+    EXPECT_LT(errT, 0.05);
+    EXPECT_NEAR(r.transform.s, a0.transform.s, 1e-4);
+    EXPECT_NEAR(r.meanDistance, a0.meanDistance, 1e-3);
+    EXPECT_GT(errIdentity, 20);
+  }
+  search.searchPoints = 2;
+  EXPECT_THROW(alignSimilarity(tmpl, target0, search), InputError);
+}
+
 TEST(IcpAsap, RejectsBadOptions) {
   const core::TriMesh tmpl = tongueSurfaceMm();
   IcpAsapOptions o;

@@ -127,8 +127,13 @@ SpeakerDataset readDataset(const std::string& dir) {
   if (j.contains("tagged")) d.tagged = fileIn(dir, j["tagged"], m, "tagged");
   if (j.contains("jaw_points")) d.jawPoints = fileIn(dir, j["jaw_points"], m, "jaw_points");
   if (j.contains("airway")) {
-    d.airwaySurfaces = fileList(dir, member(j["airway"], "surfaces", m, "airway"), m, "airway.surfaces");
-    if (static_cast<int>(d.airwaySurfaces.size()) != d.numFrames())
+    // The per-TF surfaces, their area functions, or both (a compact dataset keeps only the
+    // area functions).
+    if (!j["airway"].contains("surfaces") && !j["airway"].contains("area_function"))
+      fail(m, "airway", "expected 'surfaces' (one per TF) and/or 'area_function'");
+    if (j["airway"].contains("surfaces"))
+      d.airwaySurfaces = fileList(dir, member(j["airway"], "surfaces", m, "airway"), m, "airway.surfaces");
+    if (!d.airwaySurfaces.empty() && static_cast<int>(d.airwaySurfaces.size()) != d.numFrames())
       fail(m, "airway.surfaces", "lists " + std::to_string(d.airwaySurfaces.size()) + " surfaces but the dataset has " +
                                      std::to_string(d.numFrames()) + " TFs");
     if (j["airway"].contains("area_function")) d.airwayAreaFunction = fileIn(dir, j["airway"]["area_function"], m, "airway.area_function");

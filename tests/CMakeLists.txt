@@ -69,3 +69,17 @@ if(TARGET orosim_run_tests)
             ${CMAKE_CURRENT_BINARY_DIR}/browser_report)
   set_tests_properties(run.browser_report PROPERTIES LABELS "run;browser" TIMEOUT 240 SKIP_RETURN_CODE 77)
 endif()
+# A real run's report in the browser: orosim run on the mini phantom with the coarse template,
+# then its report.html against its results.json.
+if(TARGET orosim_run_tests AND TARGET orosim_pipeline_tests)
+  add_test(NAME pipeline_mini_run
+           COMMAND ${CMAKE_COMMAND} -E env OPENBLAS_NUM_THREADS=1 $<TARGET_FILE:orosim> -q run --speaker /tmp/orosim_pipeline_mini
+                   --template /tmp/orosim_pipeline_template --out ${CMAKE_CURRENT_BINARY_DIR}/pipeline_mini_run)
+  set_tests_properties(pipeline_mini_run PROPERTIES FIXTURES_REQUIRED pipeline_mini FIXTURES_SETUP pipeline_run TIMEOUT 300
+                       LABELS pipeline)
+  add_test(NAME pipeline.browser_real_report
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run/browser_report.sh $<TARGET_FILE:orosim_report_browser_check>
+            ${CMAKE_CURRENT_BINARY_DIR}/browser_real_report ${CMAKE_CURRENT_BINARY_DIR}/pipeline_mini_run)
+  set_tests_properties(pipeline.browser_real_report PROPERTIES FIXTURES_REQUIRED pipeline_run LABELS browser TIMEOUT 240
+                       SKIP_RETURN_CODE 77)
+endif()

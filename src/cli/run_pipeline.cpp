@@ -293,7 +293,10 @@ int runPipeline(const RunJob& job) {
   inputs["files"] = files;
 
   Stages st(out / "stages");
-  const std::string version = OROSIM_VERSION;
+  // The stages' code: the version and the program's own digest, so a rebuilt orosim redoes
+  // the stages rather than trusting results of other code under the same version.
+  std::string version = OROSIM_VERSION;
+  if (fs::exists("/proc/self/exe")) version += " " + core::fileDigest("/proc/self/exe");
   // 2. Registration.
   st.run("register", "register " + version + "\n" + cfg["register"].dump() + "\ntemplate " + templDigest + "\n" + manifestDigest +
                          surfacesDigest,

@@ -2,7 +2,8 @@
 # The report in a real headless browser (Debian's chromium): the page loads without console
 # errors, every figure renders, every number shown equals results.json. Then the same check
 # on a page with three planted faults must fail on each, so a blind check cannot pass.
-# Usage: browser_report.sh HELPER WORKDIR. Exit 77 (CTest SKIP_RETURN_CODE) only when
+# Usage: browser_report.sh HELPER WORKDIR [RUN_DIR]; with RUN_DIR, only the report of that
+# finished `orosim run` (RUN_DIR/report.html against RUN_DIR/results.json). Exit 77 (CTest SKIP_RETURN_CODE) only when
 # OROSIM_NO_BROWSER=1; a missing chromium is a failure (scripts/install-deps installs it).
 set -uo pipefail
 helper=$1
@@ -34,6 +35,15 @@ open_page() {
     return 1
   fi
 }
+
+if [ $# -ge 3 ]; then  # a real run's report
+  run=$3
+  mkdir -p "$work/real"
+  open_page "$run/report.html" "$work/real/report" || exit 1
+  "$helper" check "$run/results.json" "$run/report.html" "$work/real/report.dom" "$work/real/report.err" || exit 1
+  echo "browser_report: $run/report.html passed"
+  exit 0
+fi
 
 status=0
 for page in report compare; do

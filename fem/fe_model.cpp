@@ -380,24 +380,31 @@ void FeModel::elementViscous(int e, const Vector& x, Eigen::Matrix<double, 3 * N
   if (split) Ce.noalias() += (kappa / v) * dv * dv.transpose();
 }
 
-// Checks x, zeroes the matrix on the global pattern, and calls body(e, N) for every element
-// with its node count N as a compile-time constant.
+void FeModel::checkPositions(const Vector& x) const {
+  if (x.size() != numDofs()) throw InputError("FE model: position vector of size " + std::to_string(x.size()) + ", expected " + std::to_string(numDofs()));
+}
+
+// Calls body(e, N) with element e's node count N as a compile-time constant.
+template <class Body>
+void FeModel::dispatchElement(int e, Body&& body) const {
+  switch (mesh_.cells[e].size()) {
+    case 8: body(e, std::integral_constant<int, 8>{}); break;
+    case 4: body(e, std::integral_constant<int, 4>{}); break;
+    case 6: body(e, std::integral_constant<int, 6>{}); break;
+    case 5: body(e, std::integral_constant<int, 5>{}); break;
+    default: throw InputError("FE model: unsupported element size " + std::to_string(mesh_.cells[e].size()));
+  }
+}
+
+// Checks x, zeroes the matrix on the global pattern, and calls body(e, N) for every element.
 template <class Body>
 void FeModel::forEachElement(const Vector& x, SparseMatrix* K, Body&& body) const {
-  if (x.size() != numDofs()) throw InputError("FE model: position vector of size " + std::to_string(x.size()) + ", expected " + std::to_string(numDofs()));
+  checkPositions(x);
   if (K) {
     if (K->nonZeros() != pattern_.nonZeros() || K->rows() != numDofs()) *K = pattern_;
     std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), 0.0);
   }
-  for (int e = 0; e < static_cast<int>(mesh_.cells.size()); ++e) {
-    switch (mesh_.cells[e].size()) {
-      case 8: body(e, std::integral_constant<int, 8>{}); break;
-      case 4: body(e, std::integral_constant<int, 4>{}); break;
-      case 6: body(e, std::integral_constant<int, 6>{}); break;
-      case 5: body(e, std::integral_constant<int, 5>{}); break;
-      default: throw InputError("FE model: unsupported element size " + std::to_string(mesh_.cells[e].size()));
-    }
-  }
+  for (int e = 0; e < static_cast<int>(mesh_.cells.size()); ++e) dispatchElement(e, body);
 }
 
 void FeModel::assembleViscous(const Vector& x, SparseMatrix* C) const {
@@ -417,6 +424,18 @@ double FeModel::assemble(const Vector& x, Vector* f, SparseMatrix* K) const {
   ++assemblies_;
   assemblySeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return energy;
+}
+
+void FeModel::assembleElements(const Vector& x, const std::vector<int>& elements, Vector* f) const {
+  checkPositions(x);
+  f->setZero(numDofs());
+  const auto start = std::chrono::steady_clock::now();
+  for (int e : elements) {
+    if (e < 0 || e >= static_cast<int>(mesh_.cells.size()))
+      throw InputError("FE model: element " + std::to_string(e) + " is not in the mesh");
+    dispatchElement(e, [&](int el, auto n) { assembleType<decltype(n)::value>(el, x, f, nullptr); });
+  }
+  assemblySeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 double FeModel::elementVolume(int e, const Vector& x) const {

@@ -81,6 +81,10 @@ class FeModel {
   // positions x (3N), written into `f` and (when non-null) `K`, which has the fixed pattern
   // pattern(). Returns the stored energy. Throws InvertedElement.
   double assemble(const Vector& x, Vector* f, SparseMatrix* K) const;
+  // The internal force of the listed elements only (each listed once), into `f` (3N, zeroed
+  // first): what those elements add to assemble()'s f. A change of some bundles'
+  // activations changes assemble()'s f by the change of this sum over their elements.
+  void assembleElements(const Vector& x, const std::vector<int>& elements, Vector* f) const;
   // Viscous matrix C(x) of the stiffness damping: the damping force is beta C(x_n) v, with
   // v^T C v = integral over the current element of 2 mu |dev sym grad v|^2 + kappa (div v)^2
   // (the divergence on the element mean where the elastic volumetric term is). mu is the
@@ -127,9 +131,12 @@ class FeModel {
                   Eigen::Matrix<double, 3 * N, 3 * N>* d2v) const;
   template <int N>
   void elementViscous(int e, const Vector& x, Eigen::Matrix<double, 3 * N, 3 * N>& Ce) const;
-  double stiffeningFactor(int e) const;
+  double stiffeningFactor(int e) const;  // 1 + k max(a) over the element's bundles
   template <class Body>
-  void forEachElement(const Vector& x, SparseMatrix* K, Body&& body) const;  // 1 + k max(a) over the element's bundles
+  void forEachElement(const Vector& x, SparseMatrix* K, Body&& body) const;
+  template <class Body>
+  void dispatchElement(int e, Body&& body) const;
+  void checkPositions(const Vector& x) const;
   void scatterAdd(int e, const double* Ke, int M, SparseMatrix* K) const;
   template <int N>
   double assembleType(int e, const Vector& x, Vector* f, SparseMatrix* K) const;

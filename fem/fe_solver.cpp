@@ -188,25 +188,39 @@ void FeSolver::couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, co
 
 void FeSolver::couplingDirection(const Vector& Rf, const Vector& rTot, const Vector& phi, const Eigen::MatrixXd& G,
                                  Vector& dx, Vector& dz, Vector& lambda) const {
+  Eigen::MatrixXd X, Z, L;
+  couplingSolve(Rf, rTot, phi, G, X, Z, L);
+  dx = X.col(0);
+  dz = Z.col(0);
+  lambda += L.col(0);
+}
+
+void FeSolver::couplingSolve(const Eigen::MatrixXd& Rf, const Eigen::MatrixXd& rTot, const Eigen::MatrixXd& phi,
+                             const Eigen::MatrixXd& G, Eigen::MatrixXd& dx, Eigen::MatrixXd& dz, Eigen::MatrixXd& dlambda) const {
   // Eliminate dx_f = -A_ff^-1 (R_f + W dz); then the dense bordered system on dz and the
-  // multiplier increment.
+  // multiplier increment. One column per right-hand side: one multi-column back-solve with
+  // the factorised A_ff and one LU of the bordered matrix for all of them.
   const int nz = static_cast<int>(S_.rows()), m = static_cast<int>(G.rows());
-  const Vector y0 = lin_.solve(Rf);
+  const Eigen::MatrixXd y0 = lin_.solve(Rf);
   Eigen::MatrixXd K(nz + m, nz + m);
   K.setZero();
   K.topLeftCorner(nz, nz) = S_;
   K.block(0, nz, nz, m) = G.transpose();
   K.block(nz, 0, m, nz) = G;
-  Vector rhs(nz + m);
-  rhs.head(nz) = -rTot + W_.transpose() * y0;
-  rhs.tail(m) = -phi;
+  Eigen::MatrixXd rhs(nz + m, Rf.cols());
+  rhs.topRows(nz) = -rTot + W_.transpose() * y0;
+  rhs.bottomRows(m) = -phi;
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(K);
-  const Vector sol = lu.solve(rhs);
-  // Backward-error check (FullPivLU is backward stable, so only a singular system fails it).
-  if (!sol.allFinite() || (K * sol - rhs).norm() > 1e-8 * (K.norm() * sol.norm() + rhs.norm()) + 1e-300)
-    throw NumericalError("coupled step: the bordered body/constraint system is singular (redundant or conflicting constraints?)");
-  dz = sol.head(nz);
-  lambda += sol.tail(m);
+  const Eigen::MatrixXd sol = lu.solve(rhs);
+  // Backward-error check per right-hand side (FullPivLU is backward stable, so only a
+  // singular system fails it).
+  const double kn = K.norm();
+  for (Eigen::Index c = 0; c < sol.cols(); ++c)
+    if (!sol.col(c).allFinite() ||
+        (K * sol.col(c) - rhs.col(c)).norm() > 1e-8 * (kn * sol.col(c).norm() + rhs.col(c).norm()) + 1e-300)
+      throw NumericalError("coupled step: the bordered body/constraint system is singular (redundant or conflicting constraints?)");
+  dz = sol.topRows(nz);
+  dlambda = sol.bottomRows(m);
   dx = -y0 - Y_ * dz;
 }
 
@@ -234,27 +248,37 @@ void FeSolver::relinearize(double penaltyScale) {
 }
 
 void FeSolver::solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, Vector* dz) const {
+  Eigen::MatrixXd X, Z;
+  solveLastSystem(Eigen::MatrixXd(rf), Eigen::MatrixXd(rz), &X, &Z);
+  *dx = X.col(0);
+  *dz = Z.cols() ? Vector(Z.col(0)) : Vector();
+}
+
+void FeSolver::solveLastSystem(const Eigen::MatrixXd& rf, const Eigen::MatrixXd& rz, Eigen::MatrixXd* dx,
+                               Eigen::MatrixXd* dz) const {
   const int nf = static_cast<int>(free_.size());
-  Vector rff(nf);
-  for (int i = 0; i < nf; ++i) rff[i] = rf[free_[i]];
-  Vector dxf;
-  dx->setZero(model_.numDofs());
+  const Eigen::Index nr = rf.cols();
+  Eigen::MatrixXd rff(nf, nr);
+  for (int i = 0; i < nf; ++i) rff.row(i) = rf.row(free_[i]);
+  Eigen::MatrixXd dxf;
+  dx->setZero(model_.numDofs(), nr);
   if (coupling_) {
-    Eigen::VectorXd phi0 = Eigen::VectorXd::Zero(lambdaC_.size()), lam = Eigen::VectorXd::Zero(lambdaC_.size());
-    Eigen::MatrixXd G;
+    Eigen::VectorXd phi0 = Eigen::VectorXd::Zero(lambdaC_.size());
+    Eigen::MatrixXd G, lam;
     coupling_->constraints(&phi0, &G);
-    phi0.setZero();
     // The driven rows of rf act on the coupling through J' (as the reactions do in its
     // residual). The bordered solve takes residuals: pass the negated right-hand sides.
-    const Vector rzAll = rz + Jlast_.transpose() * drivenPart(rf);
-    couplingDirection(-rff, -rzAll, phi0, G, dxf, *dz, lam);
-    const Vector dc = Jlast_ * *dz;
-    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) (*dx)[drivenDofs_[k]] = dc[k];
+    Eigen::MatrixXd rfc(drivenDofs_.size(), nr);
+    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) rfc.row(k) = rf.row(drivenDofs_[k]);
+    const Eigen::MatrixXd rzAll = rz + Jlast_.transpose() * rfc;
+    couplingSolve(-rff, -rzAll, Eigen::MatrixXd::Zero(G.rows(), nr), G, dxf, *dz, lam);
+    const Eigen::MatrixXd dc = Jlast_ * *dz;
+    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) dx->row(drivenDofs_[k]) = dc.row(k);
   } else {
     dxf = lin_.solve(rff);
-    dz->resize(0);
+    dz->resize(0, nr);
   }
-  for (int i = 0; i < nf; ++i) (*dx)[free_[i]] = dxf[i];
+  for (int i = 0; i < nf; ++i) dx->row(free_[i]) = dxf.row(i);
 }
 
 SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, const Vector& vn, const Vector& Fn) {

@@ -68,6 +68,9 @@ class FeSolver {
   // (driven rows from J dz, fixed rows 0) and dz. Constraints are held (G dz = 0). This is
   // the excitation response of the inverse controller.
   void solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, Vector* dz) const;
+  // The same for several right-hand sides at once (one column each): one multi-column
+  // back-solve with the factorisation and one LU of the bordered system for all columns.
+  void solveLastSystem(const Eigen::MatrixXd& rf, const Eigen::MatrixXd& rz, Eigen::MatrixXd* dx, Eigen::MatrixXd* dz) const;
   // Refactorises the last step's system at the current (converged) state, with the
   // volumetric penalty scaled by `penaltyScale` (hard incompressibility: a stiff penalty
   // makes the linear response nearly isochoric, as the converged multipliers make the
@@ -140,6 +143,10 @@ class FeSolver {
   void couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B);
   void couplingDirection(const Vector& Rf, const Vector& rTot, const Vector& phi, const Eigen::MatrixXd& G, Vector& dx,
                          Vector& dz, Vector& lambda) const;
+  // The bordered solve for several right-hand sides (columns): dx_f, dz and the multiplier
+  // increments.
+  void couplingSolve(const Eigen::MatrixXd& Rf, const Eigen::MatrixXd& rTot, const Eigen::MatrixXd& phi,
+                     const Eigen::MatrixXd& G, Eigen::MatrixXd& dx, Eigen::MatrixXd& dz, Eigen::MatrixXd& dlambda) const;
   void rebuildReduced();
   Vector drivenPart(const Vector& full) const;  // the coupling's driven DOFs of a full vector
   void formStepMatrix(const SparseMatrix& K, double cm, double ck, double cd, SparseMatrix& A);

@@ -1,5 +1,6 @@
 #include "src/model/coupled_model.h"
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 
@@ -201,35 +202,55 @@ Eigen::MatrixXd CoupledModel::excitationResponse() {
   if (fe_->settings().incompressibility == fem::Incompressibility::Hard) solver_->relinearize(responsePenaltyScale_);
   const fem::Vector x = solver_->positions();
   const std::vector<double> a0 = activations_;
-  fem::Vector f0;
-  fe_->assemble(x, &f0, nullptr);
+  // The elements each exciter's bundles cover: only their forces depend on its activation
+  // (fibre stress and the matrix's activation stiffening), so dR/da_k is the change of
+  // their summed force alone; the other elements' contributions cancel exactly.
+  if (exciterElements_.size() != exciters_->size()) {
+    exciterElements_.assign(exciters_->size(), {});
+    for (std::size_t k = 0; k < exciters_->size(); ++k) {
+      std::vector<int>& els = exciterElements_[k];
+      for (int b : exciters_->exciters()[k].bundles)
+        els.insert(els.end(), fe_->bundles()[b].elements.begin(), fe_->bundles()[b].elements.end());
+      std::sort(els.begin(), els.end());
+      els.erase(std::unique(els.begin(), els.end()), els.end());
+    }
+  }
   Eigen::VectorXd r0;
   coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);
-  Eigen::MatrixXd H(nx + nu, ne);
+  Eigen::MatrixXd dRf = Eigen::MatrixXd::Zero(nx, ne), dRz = Eigen::MatrixXd::Zero(nu, ne);
   const double delta = 1e-3;
+  fem::Vector f0, f1;
   for (int k = 0; k < ne; ++k) {
     // Forces are affine in each activation (active fibre stress and activation stiffening
     // scale with it), so a one-sided difference is exact up to round-off; step away from
     // the bound.
+    const muscles::ExciterTargets& ex = exciters_->exciters()[k];
     std::vector<double> a = a0;
     const double d = a0[k] + delta <= 1.0 ? delta : -delta;
     a[k] += d;
+    const std::vector<int>& els = exciterElements_[k];
+    if (!els.empty()) fe_->assembleElements(x, els, &f0);
     exciters_->apply(a, fe_.get(), &state_, muscles_);
-    fem::Vector f1;
-    fe_->assemble(x, &f1, nullptr);
-    Eigen::VectorXd r1;
-    coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r1, nullptr);
+    if (!els.empty()) {
+      fe_->assembleElements(x, els, &f1);
+      // dR/da: the FE residual holds f (backward Euler) or f/2 (trapezoidal).
+      dRf.col(k) = -(trap ? 0.5 : 1.0) * (f1 - f0) / d;
+    }
+    if (!ex.muscles.empty()) {  // the bodies' residual depends on the point muscles only
+      Eigen::VectorXd r1;
+      coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r1, nullptr);
+      dRz.col(k) = -(r1 - r0) / d;
+    }
     exciters_->apply(a0, fe_.get(), &state_, muscles_);
-    // dR/da: the FE residual holds f (backward Euler) or f/2 (trapezoidal).
-    const fem::Vector dRf = (trap ? 0.5 : 1.0) * (f1 - f0) / d;
-    const Eigen::VectorXd dRz = (r1 - r0) / d;
-    fem::Vector dx, dz;
-    solver_->solveLastSystem(-dRf, -dRz, &dx, &dz);
-    const double c = (trap ? 2.0 : 1.0) / h;
-    H.col(k).head(nx) = c * dx;
-    H.col(k).tail(nu) = c * dz;
   }
   coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);  // leaves the state as it was
+  // One bordered solve for all exciters (a multi-column back-solve with the factorisation).
+  Eigen::MatrixXd dx, dz;
+  solver_->solveLastSystem(dRf, dRz, &dx, &dz);
+  const double c = (trap ? 2.0 : 1.0) / h;
+  Eigen::MatrixXd H(nx + nu, ne);
+  H.topRows(nx) = c * dx;
+  H.bottomRows(nu) = c * dz;
   return H;
 }
 

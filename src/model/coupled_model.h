@@ -94,8 +94,8 @@ class CoupledModel {
 
   // Linearisation of the last step: column k is the change of the end-of-step velocities
   // per unit activation of exciter k (rows: the FE DOFs, 3 per node, then the body
-  // mobilities u), from the step's factorised system (one bordered back-solve per exciter;
-  // pressure multipliers held). This is H of the inverse controller.
+  // mobilities u), from the step's factorised system (one bordered back-solve with a column
+  // per exciter; pressure multipliers held). This is H of the inverse controller.
   Eigen::MatrixXd excitationResponse();
   void setResponsePenaltyScale(double s) { responsePenaltyScale_ = s; }
   int numVelocities() const { return fe_->numDofs() + state_.getNU(); }
@@ -132,6 +132,7 @@ class CoupledModel {
   double lastStep_ = 0;
   void advanceAuxiliaryStates(double h);
   double responsePenaltyScale_ = 100;
+  std::vector<std::vector<int>> exciterElements_;  // per exciter: the elements of its bundles (sorted)
 };
 
 }  // namespace orosim::model

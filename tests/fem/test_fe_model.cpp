@@ -355,3 +355,38 @@ TEST(FeViscousDamping, EqualsTheRestTangentStaysSemiDefiniteIgnoresRigidMotionAn
                     ed.eigenvalues().minCoeff(), ed.eigenvalues().maxCoeff());
     }
 }
+
+TEST(FeAssembly, ElementSubsetsAddUpToTheWholeForceAndCarryTheActivationChange) {
+  // assembleElements over every element is assemble()'s force; over a bundle's elements, its
+  // change with that bundle's activation is the whole force's change (the other elements'
+  // contributions do not depend on it).
+  FeSettings st;
+  st.incompressibility = Incompressibility::Hard;
+  auto m = std::make_unique<FeModel>(block(4, 2, 1, Vec3(0.04, 0.02, 0.01)), mooneyRivlin(), std::make_unique<BlemkerMuscle>(), st);
+  FeBundle b;
+  b.name = "half";
+  for (int e = 0; e < static_cast<int>(m->mesh().cells.size()); e += 2) {
+    b.elements.push_back(e);
+    b.fibres.push_back(Vec3(1, 0.2, 0).normalized());
+  }
+  m->addBundle(b);
+  m->setActivation(0, 0.3);
+  const Vector x = randomConfiguration(*m, 4e-4, 7);
+  std::vector<int> all(m->mesh().cells.size());
+  for (std::size_t e = 0; e < all.size(); ++e) all[e] = static_cast<int>(e);
+  Vector f, fs;
+  m->assemble(x, &f, nullptr);
+  m->assembleElements(x, all, &fs);
+  EXPECT_LE((f - fs).norm(), 1e-13 * f.norm());
+  Vector g0, g1, h0, h1;
+  m->assembleElements(x, b.elements, &h0);
+  m->setActivation(0, 0.7);
+  m->assemble(x, &g1, nullptr);
+  m->assembleElements(x, b.elements, &h1);
+  const Vector whole = g1 - f, part = h1 - h0;
+  std::printf("bundle force change %.4g N: whole-model difference vs bundle elements %.3g\n", whole.norm(),
+              (whole - part).norm());
+  EXPECT_GT(whole.norm(), 1e-6);
+  EXPECT_LE((whole - part).norm(), 1e-12 * f.norm());
+  EXPECT_THROW(m->assembleElements(x, {static_cast<int>(all.size())}, &fs), InputError);
+}

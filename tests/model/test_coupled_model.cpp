@@ -212,6 +212,41 @@ TEST(CoupledModel, ExcitationResponseWithHardIncompressibility) {
   for (const auto& [name, err] : responseErrors("element")) EXPECT_LT(err, 0.025) << name;
 }
 
+TEST(CoupledModel, ExcitationResponseEqualsItsColumnByColumnDefinition) {
+  // excitationResponse() takes each exciter's force change over its bundles' elements only and
+  // solves for all exciters at once; here every column by its definition: the whole model's
+  // force and the bodies' residual with the activation raised by d, one bordered solve each.
+  model::CoupledModel m(templateModel());
+  const auto a = activation(m, {{"GGP", 0.2}, {"SL", 0.1}, {"AT", 0.05}, {"AD", 0.05}, {"HG", 1.0}});
+  for (int i = 0; i < 2; ++i) m.step(0.01, a);
+  const Eigen::MatrixXd H = m.excitationResponse();  // leaves the relinearised system factorised
+  const fem::Vector x = m.solver().positions();
+  fem::Vector f0, f1;
+  m.tongue().assemble(x, &f0, nullptr);
+  Eigen::VectorXd r0, r1;
+  m.coupling().residual(m.coupling().reactions(), m.coupling().multipliers(), &r0, nullptr);
+  double worst = 0;
+  for (int k = 0; k < static_cast<int>(m.exciters().size()); ++k) {
+    std::vector<double> ak = a;
+    const double d = a[k] + 1e-3 <= 1.0 ? 1e-3 : -1e-3;  // HG at its bound steps down
+    ak[k] += d;
+    m.exciters().apply(ak, &m.tongue(), &m.state(), m.muscles());
+    m.tongue().assemble(x, &f1, nullptr);
+    m.coupling().residual(m.coupling().reactions(), m.coupling().multipliers(), &r1, nullptr);
+    m.exciters().apply(a, &m.tongue(), &m.state(), m.muscles());
+    fem::Vector dx, dz;
+    m.solver().solveLastSystem(-(f1 - f0) / d, -(r1 - r0) / d, &dx, &dz);
+    Eigen::VectorXd col(H.rows());
+    col << dx / 0.01, dz / 0.01;
+    const double e = (H.col(k) - col).norm() / std::max(col.norm(), 1e-300);
+    worst = std::max(worst, e);
+    EXPECT_LT(e, 1e-7) << m.exciters().exciters()[k].name << ": |H| " << H.col(k).norm() << ", |definition| " << col.norm();
+    EXPECT_GT(col.norm(), 0) << m.exciters().exciters()[k].name;
+  }
+  std::printf("H against its column-by-column definition, %zu exciters: worst relative difference %.3g\n", m.exciters().size(),
+              worst);
+}
+
 TEST(CoupledModel, PalateContactKeepsTheTongueOutWhenOnAndReportsPenetrationWhenOff) {
   // The palate lowered 12.5 mm, about 0.35 mm into the dorsum: with contact on, the step pushes the tongue out
   // (no node deeper than 0.1 mm after 0.1 s); with it off, the penetration stays and is

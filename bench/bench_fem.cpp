@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <Eigen/CholmodSupport>
+
 #include "bench/bench_clock.h"
 #include "fem/component_builder.h"
 #include "fem/fe_solver.h"
@@ -64,6 +66,26 @@ int main(int argc, char** argv) {
   const double factor = since(t0) / nf;
   std::printf("baseline: assembly (force + tangent) %.2f ms, force only %.2f ms, factorisation %.2f ms (nnz %ld)\n",
               1e3 * assembly, 1e3 * forceOnly, 1e3 * factor, static_cast<long>(Aff.nonZeros()));
+  {
+    // The alternatives for this size, numeric factorisation only (pattern analysed once), and
+    // back-solves: one right-hand side, and 27 (the exciters of the inverse's H) at once or
+    // one by one.
+    Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower> simp;
+    simp.analyzePattern(Aff);
+    t0 = Clock::now();
+    for (int i = 0; i < nf; ++i) simp.factorize(Aff);
+    const double simplicial = since(t0) / nf;
+    const Eigen::MatrixXd B = Eigen::MatrixXd::Random(Aff.rows(), 27);
+    t0 = Clock::now();
+    Eigen::MatrixXd X = lin.solve(B);
+    const double block = since(t0);
+    t0 = Clock::now();
+    for (int c = 0; c < B.cols(); ++c) X.col(c) = lin.solve(Eigen::VectorXd(B.col(c)));
+    const double single = since(t0);
+    std::printf("          simplicial CHOLMOD factorisation %.2f ms (%.2f x supernodal); solve with 27 right-hand sides %.2f ms "
+                "at once, %.2f ms one by one\n",
+                1e3 * simplicial, simplicial / factor, 1e3 * block, 1e3 * single);
+  }
 
   // The run.
   const double h = 0.01;

@@ -13,20 +13,29 @@
 namespace orosim::fem {
 
 namespace {
-// Caps the OpenMP teams of the calling thread (the num_threads clause of CHOLMOD's regions
-// is bounded by the dynamic-team limit, which is at most max-threads) for one scope.
+// Caps the OpenMP teams of the calling thread for one scope. One thread: no nested level may
+// be active (max-active-levels 0), so every region runs on the calling thread without
+// asking the system anything. More: dynamic teams of at most n (the num_threads clause of
+// CHOLMOD's regions is bounded by the dynamic-team limit, which is at most max-threads);
+// libgomp then reads the load average and the CPU affinity at every region.
 class OpenMpCap {
  public:
   explicit OpenMpCap(int n) {
 #ifdef _OPENMP
     dynamic_ = omp_get_dynamic();
     threads_ = omp_get_max_threads();
-    omp_set_dynamic(1);
-    omp_set_num_threads(n);
+    levels_ = omp_get_max_active_levels();
+    if (n <= 1) {
+      omp_set_max_active_levels(0);
+    } else {
+      omp_set_dynamic(1);
+      omp_set_num_threads(n);
+    }
 #endif
   }
   ~OpenMpCap() {
 #ifdef _OPENMP
+    omp_set_max_active_levels(levels_);
     omp_set_num_threads(threads_);
     omp_set_dynamic(dynamic_);
 #endif
@@ -35,7 +44,7 @@ class OpenMpCap {
   OpenMpCap& operator=(const OpenMpCap&) = delete;
 
  private:
-  int dynamic_ = 0, threads_ = 1;
+  int dynamic_ = 0, threads_ = 1, levels_ = 1;
 };
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "fem/invariants.h"
 #include "src/core/element_shape.h"
 #include "src/core/error.h"
 
@@ -248,13 +249,14 @@ double FeModel::elementForce(int e, const Vector& x, Eigen::Matrix<double, 3 * N
       const auto dN = q.dNdX.template topRows<N>();
       double J;
       const Eigen::Matrix3d F = checkedGradient<N>(e, xe, dN, J);
-      matrix_->evaluate(F, split, r);
+      const Kinematics kin(F);  // shared by the matrix and every fibre of the element
+      matrix_->evaluate(kin, split, r);
       if (stiff != 1.0) {
         r.S *= stiff;
         r.D *= stiff;
         r.W *= stiff;
       }
-      for (const auto& [b, k2] : elementBundles_[e]) fibre_->evaluate(F, bundles_[b].fibres[k2], bundles_[b].activation, r);
+      for (const auto& [b, k2] : elementBundles_[e]) fibre_->evaluate(kin, bundles_[b].fibres[k2], bundles_[b].activation, r);
       energy += q.w0 * r.W;
       const Eigen::Matrix<double, N, 3> PG = dN * (F * r.S).transpose();  // rows: (P grad N_a)^T
       for (int a = 0; a < N; ++a) fe.template segment<3>(3 * a) += q.w0 * PG.row(a).transpose();

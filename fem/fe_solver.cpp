@@ -301,15 +301,20 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   Vector Rf(nf), dx(nf), xPrev, dz = Vector::Zero(nz), zPrev, lamPrev, lamNew;
   Vector rTot = Vector::Zero(nz), phi;
   Eigen::MatrixXd B, G;
+  bool freshB = false;  // B is this iteration's
   double r0 = -1, rPrev = 1e300, lastStep = 1e300;
   bool laterSolve = false;  // not the step's first solve: its start may already be converged
-  // Modified Newton (settings_.reuseFactorization, uncoupled solves): the factorisation
-  // of an earlier iteration, solve or step is kept while each iteration still reduces the
-  // residual by `contraction`; iterations that keep it assemble the force only. The
-  // convergence tests are the same, so the answer is that of full Newton.
-  const bool reuse = settings_.reuseFactorization && !coupling_;
+  // Modified Newton (settings_.reuseFactorization): the factorisation of an earlier
+  // iteration, solve or step is kept while each iteration still reduces the residual by
+  // `contraction`; iterations that keep it assemble the force only (and, coupled, skip the
+  // bodies' Jacobian). The convergence tests are the same, so the answer is that of full
+  // Newton to the solver's tolerances. Coupled solves keep a factorisation (with its Schur
+  // complement) within one step attempt only: a step never depends on an earlier step's
+  // matrices, so a run restored from a snapshot continues with the same numbers.
+  const bool reuse = settings_.reuseFactorization;
   constexpr double contraction = 0.25;
-  const bool factorFits = reuse && factorValid_ && lastCm_ == cm && lastCk_ == ck && lastCd_ == cd;
+  const bool factorFits = reuse && factorValid_ && (!coupling_ || factorThisAttempt_) && lastCm_ == cm && lastCk_ == ck &&
+                          lastCd_ == cd;
   bool haveFactor = factorFits;
   // The converged tangent is needed as the next step's damping / trapezoidal tangent.
   const bool needConvergedK = kind == Kind::Trap || (kind == Kind::BE && s.stiffnessDamping != 0) || !reuse;
@@ -370,7 +375,9 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     if (coupling_) {
       coupling_->constraints(&phi, &G);
       if (lambdaC_.size() != G.rows()) lambdaC_ = Vector::Zero(G.rows());
-      coupling_->residual(drivenPart(R), lambdaC_, &rTot, &B);
+      // The bodies' Jacobian B only where a refactorisation may follow (else below, when one does).
+      freshB = !(reuse && haveFactor);
+      coupling_->residual(drivenPart(R), lambdaC_, &rTot, freshB ? &B : nullptr);
       rn2 += rTot.squaredNorm();
       phiErr = phi.size() ? phi.lpNorm<Eigen::Infinity>() : 0.0;
     }
@@ -463,7 +470,11 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       reduce(A);
       factorValid_ = false;
       if (!lin_.factorize(Aff_)) throw Diverged{solves, rn};
-      if (coupling_) couplingSchur(A, coupling_->drivenJacobian(), B);
+      if (coupling_) {
+        if (!freshB) coupling_->residual(drivenPart(R), lambdaC_, &rTot, &B);
+        couplingSchur(A, coupling_->drivenJacobian(), B);
+        factorThisAttempt_ = true;
+      }
       Afull_ = A;
       ++st.factorizations;
       haveFactor = true;
@@ -566,6 +577,7 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
     ~ResetTolerance() { r = 0; }
   } resetTol{rtolOverride_};
   stepR0_ = -1;
+  factorThisAttempt_ = false;
   for (int aug = 0;; ++aug) {
     rtolOverride_ = tight ? 0.0 : loose;
     const SolveStats s = newton(h, kind, x, xn, vn, Fn);

@@ -25,7 +25,10 @@ struct SolverSettings {
   int maxAugmentedIterations = 30;  // hard incompressibility
   double augmentedInnerTolerance = 1e-4;  // relative residual of the inner solves before the last (<= rtol: all tight)
   int maxRetries = 4;               // step halvings after an inversion or a diverging Newton
-  bool reuseFactorization = false;  // modified Newton across iterations and steps (uncoupled); refactorises when an iteration reduces the residual by less than 4x
+  // Modified Newton: keeps a factorisation while each iteration reduces the residual by 4x
+  // or more, across iterations, augmented-Lagrangian solves and (uncoupled) steps; coupled
+  // to bodies, within one step attempt (with its Schur complement).
+  bool reuseFactorization = false;
   double constraintTolerance = 1e-10;  // m: coupling position constraints at convergence
   // The step's first Newton matrix uses the start-of-step tangent K(x_n) when the step has
   // it (damping or trapezoidal), so that iteration assembles the force only.
@@ -174,7 +177,8 @@ class FeSolver {
   double length_ = 1;
   double loadScale_ = 1;  // static load stepping: fraction of gravity applied
   double rtolOverride_ = 0;
-  bool factorValid_ = false;  // lin_ holds the step matrix with coefficients lastC*_ (relinearize clears it)
+  bool factorValid_ = false;
+  bool factorThisAttempt_ = false;  // coupled: lin_ and the Schur pieces are from this step attempt  // lin_ holds the step matrix with coefficients lastC*_ (relinearize clears it)
   double stepR0_ = -1;              // first residual of the current step (attempt)
   bool lastTight_ = false;          // the last Newton solve met the tight residual tolerance
   bool reuseLastAssembly_ = false;  // the next solve starts where the last ended, same forces

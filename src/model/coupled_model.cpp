@@ -199,7 +199,12 @@ Eigen::MatrixXd CoupledModel::excitationResponse() {
   // Hard incompressibility: the step's multipliers made its response isochoric; a stiff
   // penalty in the linearisation does the same for the response (measured: within 3 % of
   // finite differences of whole steps, against ~25 % with the step's own penalty).
-  if (fe_->settings().incompressibility == fem::Incompressibility::Hard) solver_->relinearize(responsePenaltyScale_);
+  // Modified Newton may have kept an older factorisation than the step's last iteration's:
+  // then the step's own system is factorised again at the converged state.
+  if (fe_->settings().incompressibility == fem::Incompressibility::Hard)
+    solver_->relinearize(responsePenaltyScale_);
+  else if (solver_->settings().reuseFactorization)
+    solver_->relinearize(1.0);
   const fem::Vector x = solver_->positions();
   const std::vector<double> a0 = activations_;
   // The elements each exciter's bundles cover: only their forces depend on its activation

@@ -32,7 +32,14 @@ class PalateContact;
 std::optional<core::Vec3> gravityForPosture(const std::string& posture, const core::Vec3& modelGravity);
 
 struct CoupledOptions {
-  fem::SolverSettings solver;
+  // Modified Newton by default: the coupled step keeps a factorisation (and its Schur
+  // complement) across Newton iterations and augmented-Lagrangian solves of one step while
+  // each iteration still reduces the residual 4x (bench/bench_coupled.cpp compares both).
+  fem::SolverSettings solver = [] {
+    fem::SolverSettings s;
+    s.reuseFactorization = true;
+    return s;
+  }();
   std::optional<core::Vec3> gravity;  // overrides the model file's (e.g. supine: (-g, 0, 0))
   bool eulerAngles = true;            // Euler-angle free mobilisers (no quaternion drift in q = q_n + N z)
   bool contact = false;               // tongue-palate contact (penalty inside the step)

@@ -110,7 +110,7 @@ void BlemkerMuscle::evaluate(const Kinematics& k, const Vec3& a0, double activat
   InvariantDerivatives d;
   d.W4 = 0.5 * f.fd / lb;
   d.W44 = 0.25 * (f.dfd * lb - f.fd) / (lb * lb * lb);
-  addIsochoricResponse(k, d, &a0, out.S, out.D);
+  addIsochoricResponse(k, d, &a0, out.S, out.tangent ? &out.D : nullptr);
 }
 
 std::unique_ptr<FibreMaterial> BlemkerMuscle::clone() const { return std::make_unique<BlemkerMuscle>(*this); }

@@ -250,10 +250,11 @@ double FeModel::elementForce(int e, const Vector& x, Eigen::Matrix<double, 3 * N
       double J;
       const Eigen::Matrix3d F = checkedGradient<N>(e, xe, dN, J);
       const Kinematics kin(F);  // shared by the matrix and every fibre of the element
+      r.tangent = Ke != nullptr;   // a force-only assembly needs no material tangent
       matrix_->evaluate(kin, split, r);
       if (stiff != 1.0) {
         r.S *= stiff;
-        r.D *= stiff;
+        if (Ke) r.D *= stiff;
         r.W *= stiff;
       }
       for (const auto& [b, k2] : elementBundles_[e]) fibre_->evaluate(kin, bundles_[b].fibres[k2], bundles_[b].activation, r);

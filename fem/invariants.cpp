@@ -78,26 +78,22 @@ Kinematics::Kinematics(const Mat3& F_) : F(F_) {
 }
 
 namespace {
-// D += B M B^T and S += B s over the n active columns of the basis {I, C^-1, C, A0}.
+// D += B M B^T over the n active columns of the basis {I, C^-1, C, A0}.
 template <int N>
-void assemble(const Vec6* basis, const int* active, const Eigen::Matrix4d& M4, const Eigen::Vector4d& s4, Mat3& S,
-              Mat6& D) {
+void assemble(const Vec6* basis, const int* active, const Eigen::Matrix4d& M4, Mat6& D) {
   Eigen::Matrix<double, 6, N> B;
   Eigen::Matrix<double, N, N> M;
-  Eigen::Matrix<double, N, 1> s;
   for (int i = 0; i < N; ++i) {
     B.col(i) = basis[active[i]];
-    s[i] = s4[active[i]];
     for (int j = 0; j < N; ++j) M(i, j) = M4(active[i], active[j]);
   }
   const Eigen::Matrix<double, 6, N> BM = B * M;
   D.noalias() += BM * B.transpose();
-  S += fromVoigt(B * s);
 }
 }  // namespace
 
 void addIsochoricResponse(const Kinematics& k, const InvariantDerivatives& d, const Vec3* a0, Mat3& S,
-                          Mat6& D, double p, double dpdJ) {
+                          Mat6* Dp, double p, double dpdJ) {
   const bool has4 = a0 && (d.W4 != 0 || d.W44 != 0 || d.W14 != 0 || d.W24 != 0);
   // Coordinates in the basis {I, C^-1, C, A0} (Voigt) of the invariant gradients:
   //   dI1bar/dC = g1, dI2bar/dC = g2, dI4bar/dC = g4.
@@ -112,6 +108,13 @@ void addIsochoricResponse(const Kinematics& k, const InvariantDerivatives& d, co
 
   V4 s = 2 * W1 * g1 + 2 * W2 * g2 + 2 * W4 * g4;
   s[1] += pJ;
+  // S = s_0 I + s_1 C^-1 + s_2 C + s_3 A0 (the same expression whether D is wanted or not).
+  if (s[0] != 0) S.diagonal().array() += s[0];
+  if (s[1] != 0) S += s[1] * k.Cinv;
+  if (s[2] != 0) S += s[2] * k.C;
+  if (has4 && s[3] != 0) S += s[3] * (*a0) * a0->transpose();
+  if (!Dp) return;
+  Mat6& D = *Dp;
 
   // 4 sum_ij W_ij g_i g_j^T
   M4 M = (4 * d.W11) * g1 * g1.transpose() + (4 * d.W22) * g2 * g2.transpose();
@@ -144,12 +147,12 @@ void addIsochoricResponse(const Kinematics& k, const InvariantDerivatives& d, co
   }
   int active[4], n = 0;
   for (int c = 0; c < (has4 ? 4 : 3); ++c)
-    if (s[c] != 0 || M.row(c).cwiseAbs().maxCoeff() != 0) active[n++] = c;
+    if (M.row(c).cwiseAbs().maxCoeff() != 0) active[n++] = c;
   switch (n) {
-    case 1: assemble<1>(basis, active, M, s, S, D); break;
-    case 2: assemble<2>(basis, active, M, s, S, D); break;
-    case 3: assemble<3>(basis, active, M, s, S, D); break;
-    case 4: assemble<4>(basis, active, M, s, S, D); break;
+    case 1: assemble<1>(basis, active, M, D); break;
+    case 2: assemble<2>(basis, active, M, D); break;
+    case 3: assemble<3>(basis, active, M, D); break;
+    case 4: assemble<4>(basis, active, M, D); break;
     default: break;
   }
   addSymmetrisedProduct(D, b - 2 * pJ, k.Cinv);

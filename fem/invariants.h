@@ -63,6 +63,10 @@ struct InvariantDerivatives {
 //   S += p J C^-1,  D += (p J + J^2 dp/dJ) C^-1 (x) C^-1 - 2 p J C^-1 (.) C^-1.
 // a0 (unit) is required only when an I4bar derivative is non-zero. W itself is the caller's.
 void addIsochoricResponse(const Kinematics& k, const InvariantDerivatives& d, const Vec3* a0, Mat3& S,
-                          Mat6& D, double p = 0, double dpdJ = 0);
+                          Mat6* D, double p = 0, double dpdJ = 0);  // D == nullptr: S only
+inline void addIsochoricResponse(const Kinematics& k, const InvariantDerivatives& d, const Vec3* a0, Mat3& S, Mat6& D,
+                                 double p = 0, double dpdJ = 0) {
+  addIsochoricResponse(k, d, a0, S, &D, p, dpdJ);
+}
 
 }  // namespace orosim::fem

@@ -29,6 +29,9 @@ struct MaterialResult {
   Mat3 S;    // second Piola-Kirchhoff stress, Pa
   Mat6 D;    // dS/dE in Voigt form, symmetric, Pa
   double W;  // strain energy per unit reference volume, J/m^3
+  // Input: false asks for S and W only (a force-only assembly); D is then left unspecified.
+  // S and W are the same either way.
+  bool tangent = true;
   void setZero() {
     S.setZero();
     D.setZero();

@@ -32,15 +32,16 @@ void MooneyRivlin::evaluate(const Kinematics& k, bool deviatoricOnly, MaterialRe
   d.W2 = p_.C01;
   d.W11 = 2 * p_.C20;
   out.S.setZero();
-  out.D.setZero();
+  Mat6* D = out.tangent ? &out.D : nullptr;
+  if (D) D->setZero();
   out.W = p_.C10 * x + p_.C01 * (k.I2bar - 3) + p_.C20 * x * x;
   if (deviatoricOnly || p_.bulkModulus == 0) {
-    addIsochoricResponse(k, d, nullptr, out.S, out.D);
+    addIsochoricResponse(k, d, nullptr, out.S, D);
     return;
   }
   const VolumetricValue v = U_.evaluate(k.J);
   out.W += v.U;
-  addIsochoricResponse(k, d, nullptr, out.S, out.D, v.dU, v.d2U);  // with p = U'(J)
+  addIsochoricResponse(k, d, nullptr, out.S, D, v.dU, v.d2U);  // with p = U'(J)
 }
 
 std::unique_ptr<Material> MooneyRivlin::clone() const { return std::make_unique<MooneyRivlin>(*this); }

@@ -201,7 +201,23 @@ void FeSolver::couplingSolve(const Eigen::MatrixXd& Rf, const Eigen::MatrixXd& r
   // multiplier increment. One column per right-hand side: one multi-column back-solve with
   // the factorised A_ff and one LU of the bordered matrix for all of them.
   const int nz = static_cast<int>(S_.rows()), m = static_cast<int>(G.rows());
-  const Eigen::MatrixXd y0 = lin_.solve(Rf);
+  // Columns of Rf that are zero (an exciter of point muscles only) have y0 = 0: only the
+  // others go through the back-solve.
+  std::vector<Eigen::Index> cols;
+  for (Eigen::Index c = 0; c < Rf.cols(); ++c)
+    if (Rf.col(c).any()) cols.push_back(c);
+  Eigen::MatrixXd y0;
+  if (cols.size() == static_cast<std::size_t>(Rf.cols())) {
+    y0 = lin_.solve(Rf);
+  } else {
+    y0.setZero(Rf.rows(), Rf.cols());
+    if (!cols.empty()) {
+      Eigen::MatrixXd sub(Rf.rows(), static_cast<Eigen::Index>(cols.size()));
+      for (std::size_t j = 0; j < cols.size(); ++j) sub.col(j) = Rf.col(cols[j]);
+      sub = lin_.solve(sub);
+      for (std::size_t j = 0; j < cols.size(); ++j) y0.col(cols[j]) = sub.col(j);
+    }
+  }
   Eigen::MatrixXd K(nz + m, nz + m);
   K.setZero();
   K.topLeftCorner(nz, nz) = S_;
@@ -443,19 +459,19 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     const bool looseMet = loose && solves > 0 && rn <= rtolOverride_ * r0;
     if (held && (lastTight_ || looseMet || small)) {
       st.newtonIterations = solves;
-      // Force and tangent at the converged state: the next step starts here.
-      if (!withK && needConvergedK) {
-        model_.assemble(x, &f, &K);
-        for (ForceTerm* t : terms_) t->add(x, f, &K);
-        withK = true;
-      }
+      // Force and tangent at the converged state: the next step starts here. A tangent
+      // still to assemble is assembled when the step ends (attempt()): only the step's
+      // last solve's is used, and an augmented-Lagrangian step has several.
       lastX_ = x;
       lastF_ = f;
       if (withK) {
         std::swap(lastK_, K);
       } else {
-        lastK_.resize(0, 0);  // no tangent here (not needed by the next step)
-        lastX_.resize(0);
+        lastK_.resize(0, 0);  // no tangent here (yet, or not needed by the next step)
+        if (needConvergedK)
+          convergedKPending_ = true;
+        else
+          lastX_.resize(0);
       }
       return st;
     }
@@ -578,6 +594,7 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
   } resetTol{rtolOverride_};
   stepR0_ = -1;
   factorThisAttempt_ = false;
+  convergedKPending_ = false;
   for (int aug = 0;; ++aug) {
     rtolOverride_ = tight ? 0.0 : loose;
     const SolveStats s = newton(h, kind, x, xn, vn, Fn);
@@ -607,6 +624,16 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
       model_.setPenaltyBulkModulus(std::min(4 * model_.penaltyBulkModulus(), 1e4 * model_.matrixMaterial().shearModulus()));
     prevErr = err;
     ++total.augmentedIterations;
+  }
+  if (convergedKPending_) {
+    // The last solve's converged tangent, the next step's K(x_n) (dropped below when the
+    // penalty was raised in this step).
+    convergedKPending_ = false;
+    if (model_.penaltyBulkModulus() == kappa0) {
+      Vector f;
+      model_.assemble(x, &f, &lastK_);
+      for (ForceTerm* t : terms_) t->add(x, f, &lastK_);
+    }
   }
   if (kind == Kind::BE) v_ = (x - xn) / h;
   if (kind == Kind::Trap) v_ = 2.0 * (x - xn) / h - vn;

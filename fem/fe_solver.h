@@ -178,7 +178,8 @@ class FeSolver {
   double loadScale_ = 1;  // static load stepping: fraction of gravity applied
   double rtolOverride_ = 0;
   bool factorValid_ = false;
-  bool factorThisAttempt_ = false;  // coupled: lin_ and the Schur pieces are from this step attempt  // lin_ holds the step matrix with coefficients lastC*_ (relinearize clears it)
+  bool factorThisAttempt_ = false;  // coupled: lin_ and the Schur pieces are from this step attempt
+  bool convergedKPending_ = false;  // lastX_, lastF_ are set, lastK_ is to be assembled there  // lin_ holds the step matrix with coefficients lastC*_ (relinearize clears it)
   double stepR0_ = -1;              // first residual of the current step (attempt)
   bool lastTight_ = false;          // the last Newton solve met the tight residual tolerance
   bool reuseLastAssembly_ = false;  // the next solve starts where the last ended, same forces

@@ -7,15 +7,49 @@
 #include "src/core/error.h"
 
 #ifdef _OPENMP
+#include <dlfcn.h>
 #include <omp.h>
+
+#include <cstdio>
+#include <cstdlib>
+#endif
+
+#ifdef _OPENMP
+namespace {
+// Set while a factorisation runs on one thread: CHOLMOD's parallel regions then run their
+// body directly on the calling thread.
+thread_local bool serialRegions = false;
+}  // namespace
+
+// libgomp's entry for every parallel region, interposed (the definition in the executable
+// takes precedence over libgomp's for CHOLMOD's calls too). A region that would run on one
+// thread anyway runs its outlined body here as the initial thread, which is what a team of
+// one does (omp_get_num_threads() is 1 and omp_get_thread_num() 0 there; CHOLMOD's regions are
+// static-schedule loops); libgomp's own region setup and teardown cost a futex system call
+// per region, which in CHOLMOD's supernodal factorisation of the tongue (thousands of small
+// regions) was about 20 % of its time on this project's virtual machines. Every other
+// region goes to libgomp unchanged.
+extern "C" void GOMP_parallel(void (*fn)(void*), void* data, unsigned numThreads, unsigned flags) {
+  if (serialRegions) {
+    fn(data);
+    return;
+  }
+  using Entry = void (*)(void (*)(void*), void*, unsigned, unsigned);
+  static const Entry next = reinterpret_cast<Entry>(dlsym(RTLD_NEXT, "GOMP_parallel"));
+  if (!next) {  // no exception through CHOLMOD's C frames
+    std::fputs("orosim: libgomp's GOMP_parallel not found\n", stderr);
+    std::abort();
+  }
+  next(fn, data, numThreads, flags);
+}
 #endif
 
 namespace orosim::fem {
 
 namespace {
-// Caps the OpenMP teams of the calling thread for one scope. One thread: no nested level may
-// be active (max-active-levels 0), so every region runs on the calling thread without
-// asking the system anything. More: dynamic teams of at most n (the num_threads clause of
+// Caps the OpenMP teams of the calling thread for one scope. One thread: regions run their
+// body directly (GOMP_parallel above), and should that interposition not be in effect, no
+// nested level may be active (max-active-levels 0), so libgomp makes teams of one. More: dynamic teams of at most n (the num_threads clause of
 // CHOLMOD's regions is bounded by the dynamic-team limit, which is at most max-threads);
 // libgomp then reads the load average and the CPU affinity at every region.
 class OpenMpCap {
@@ -27,6 +61,8 @@ class OpenMpCap {
     levels_ = omp_get_max_active_levels();
     if (n <= 1) {
       omp_set_max_active_levels(0);
+      serial_ = serialRegions;
+      serialRegions = true;
     } else {
       omp_set_dynamic(1);
       omp_set_num_threads(n);
@@ -35,6 +71,7 @@ class OpenMpCap {
   }
   ~OpenMpCap() {
 #ifdef _OPENMP
+    serialRegions = serial_;
     omp_set_max_active_levels(levels_);
     omp_set_num_threads(threads_);
     omp_set_dynamic(dynamic_);
@@ -45,6 +82,7 @@ class OpenMpCap {
 
  private:
   int dynamic_ = 0, threads_ = 1, levels_ = 1;
+  bool serial_ = false;
 };
 }  // namespace
 

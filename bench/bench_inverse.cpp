@@ -2,10 +2,13 @@
 // the ~26 default exciters in under 15 s on one core; moonshot 5 s): wall time split into
 // forward steps, linearisation and QP, forward steps and factorisations per controlled
 // step, with Ipopt and the box-QP side by side. Targets come from a forward run (GGP and SL
-// ramped in). Baseline in the same run: one plain forward step of the coupled model.
+// ramped in). Baselines in the same run: one plain forward step of the coupled model
+// (modified Newton, the default) and one with full Newton (the default before), so that
+// runs on a loaded machine compare as ratios.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 
 #include "bench/bench_clock.h"
 #include "inverse/controller.h"
@@ -35,20 +38,39 @@ int main(int argc, char** argv) {
   };
   sample();
   const int ggp = truth.exciters().index("GGP"), sl = truth.exciters().index("SL");
-  double forwardBaseline = 0;
-  for (int i = 1; i <= steps; ++i) {
+  auto truthActivations = [&](int i) {
     std::vector<double> a(truth.exciters().size(), 0.0);
     a[ggp] = 0.3 * std::min(1.0, i * h / 0.05);
     a[sl] = 0.15 * std::min(1.0, i * h / 0.08);
+    return a;
+  };
+  double forwardBaseline = 0;
+  for (int i = 1; i <= steps; ++i) {
     const auto t = Clock::now();
-    truth.step(h, a);
+    truth.step(h, truthActivations(i));
     forwardBaseline += since(t);
     sample();
   }
   forwardBaseline /= steps;
-  std::printf("inverse bench: %zu tongue targets, %zu exciters, h = %.2f s, %d steps; baseline forward step %.1f ms\n",
-              nodes.size(), truth.exciters().size(), h, steps, forwardBaseline * 1e3);
-  for (inverse::QpSolver solver : {inverse::QpSolver::Ipopt, inverse::QpSolver::BoxQp}) {
+  // The same forward run with full Newton (a factorisation every iteration; the coupled
+  // model's default before modified Newton): the unit of the numbers before this work.
+  double fullNewtonBaseline = 0;
+  {
+    model::CoupledOptions o;
+    o.solver.reuseFactorization = false;
+    model::CoupledModel full(L, o);
+    full.initialize();
+    for (int i = 1; i <= steps; ++i) {
+      const auto t = Clock::now();
+      full.step(h, truthActivations(i));
+      fullNewtonBaseline += since(t);
+    }
+    fullNewtonBaseline /= steps;
+  }
+  std::printf("inverse bench: %zu tongue targets, %zu exciters, h = %.2f s, %d steps; baseline forward step %.1f ms "
+              "(full Newton: %.1f ms)\n",
+              nodes.size(), truth.exciters().size(), h, steps, forwardBaseline * 1e3, fullNewtonBaseline * 1e3);
+  for (const inverse::QpSolver solver : {inverse::QpSolver::Ipopt, inverse::QpSolver::BoxQp}) {
     model::CoupledModel m(L);
     m.initialize();
     std::vector<inverse::Target> targets;
@@ -61,8 +83,9 @@ int main(int argc, char** argv) {
     inverse::ControllerSettings cs;
     cs.solver = solver;
     inverse::InverseController c(m, std::move(targets), traj, cs);
-    double fwd = 0, lin = 0, qp = 0, worst = 0;
+    double fwd = 0, lin = 0, qp = 0, worst = 0, meanErr = 0;
     int its = 0, facs = 0, lins = 0, solves = 0;
+    const std::clock_t c0 = std::clock();
     const auto t0 = Clock::now();
     for (int i = 0; i < steps; ++i) {
       const inverse::ControllerStep s = c.step(h);
@@ -74,19 +97,22 @@ int main(int argc, char** argv) {
       lins += s.linearisations;
       solves += s.qpSolves;
       worst = std::max(worst, s.trackingError);
+      meanErr += s.trackingError / steps;
     }
     const double wall = since(t0);
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     const int qps = solves > 0 ? solves : 1;
-    std::printf("%-6s: %.2f s wall for %.2f s (%.1f s per simulated s; target 15 s: ratio %.2f); per step %.2f forward steps "
-                "(= %.2f baseline), %.1f factorisations; forward %.0f %%, linearisation %.0f %%, QP %.2f %% (%.3f ms per "
-                "solve); worst RMS tracking error %.3f mm\n",
-                solver == inverse::QpSolver::Ipopt ? "Ipopt" : "box-QP", wall, seconds, wall / seconds, wall / seconds / 15.0,
-                double(its) / steps, wall / steps / forwardBaseline, double(facs) / steps, 100 * fwd / wall, 100 * lin / wall,
-                100 * qp / wall, qp / qps * 1e3, worst * 1e3);
-    std::printf("        per step: forward %.0f ms (%.2f steps), linearisation %.0f ms (%.2f H evaluations, %.0f ms each), QP %.2f ms "
-                "(%.2f solves), other %.0f ms; factorisations %.1f\n",
-                fwd / steps * 1e3, double(its) / steps, lin / steps * 1e3, double(lins) / steps, lin / std::max(1, lins) * 1e3,
-                qp / steps * 1e3, double(solves) / steps, (wall - fwd - lin - qp) / steps * 1e3, double(facs) / steps);
+    std::printf("%-6s: %.2f s wall (%.2f s CPU) for %.2f s (%.1f s per simulated s; target 15 s: ratio %.2f); per step %.2f "
+                "forward steps (= %.2f baseline, %.2f full-Newton baseline), %.1f factorisations; forward %.0f %%, "
+                "linearisation %.0f %%, QP %.2f %% (%.3f ms per solve); RMS tracking error mean %.4f mm, worst %.3f mm\n",
+                solver == inverse::QpSolver::Ipopt ? "Ipopt" : "box-QP", wall, cpu, seconds, wall / seconds, wall / seconds / 15.0, double(its) / steps,
+                wall / steps / forwardBaseline, wall / steps / fullNewtonBaseline, double(facs) / steps, 100 * fwd / wall,
+                100 * lin / wall, 100 * qp / wall, qp / qps * 1e3, meanErr * 1e3, worst * 1e3);
+    std::printf("        per step: forward %.0f ms (%.2f steps, %.0f ms each), linearisation %.0f ms (%.2f H evaluations, %.0f ms "
+                "each), QP %.2f ms (%.2f solves), other %.0f ms; factorisations %.1f\n",
+                fwd / steps * 1e3, double(its) / steps, fwd / std::max(1, its) * 1e3, lin / steps * 1e3, double(lins) / steps,
+                lin / std::max(1, lins) * 1e3, qp / steps * 1e3, double(solves) / steps, (wall - fwd - lin - qp) / steps * 1e3,
+                double(facs) / steps);
   }
   return 0;
 }

@@ -441,6 +441,22 @@ void FeModel::assembleElements(const Vector& x, const std::vector<int>& elements
   assemblySeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+void FeModel::addExtraVolumetricTangent(const Vector& x, double k, SparseMatrix* K) const {
+  checkPositions(x);
+  if (K->nonZeros() != pattern_.nonZeros() || K->rows() != numDofs())
+    throw InputError("FE model: the tangent to add to is not on the model's pattern");
+  if (settings_.incompressibility != Incompressibility::Hard || k == 0) return;
+  for (int e = 0; e < static_cast<int>(mesh_.cells.size()); ++e)
+    dispatchElement(e, [&](int el, auto n) {
+      constexpr int N = decltype(n)::value;
+      double v;
+      Eigen::Matrix<double, 3 * N, 1> dv;
+      volumeTerm<N>(el, x, v, dv, nullptr);
+      const Eigen::Matrix<double, 3 * N, 3 * N> Ke = (k / restVolume_[el]) * dv * dv.transpose();
+      scatterAdd(el, Ke.data(), 3 * N, K);
+    });
+}
+
 double FeModel::elementVolume(int e, const Vector& x) const {
   const core::Cell& c = mesh_.cells[e];
   double v = 0;

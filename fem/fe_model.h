@@ -108,6 +108,10 @@ class FeModel {
   // Hard incompressibility: an extra volumetric stiffness (Pa) in the tangent only, not in
   // the force (for a linear response that stays isochoric as the multipliers would make it).
   void setExtraVolumetricTangent(double k) { extraTangent_ = k; }
+  // What setExtraVolumetricTangent(k) adds to assemble()'s tangent at x, added to K (on the
+  // global pattern) on its own: k sum_e dv_e dv_e^T / V_e over the elements (hard
+  // incompressibility only; otherwise nothing).
+  void addExtraVolumetricTangent(const Vector& x, double k, SparseMatrix* K) const;
 
   const SparseMatrix& pattern() const { return pattern_; }  // zeros in the global pattern
   const SparseMatrix& massMatrix() const { return M_; }     // consistent mass, same pattern

@@ -241,15 +241,24 @@ void FeSolver::couplingSolve(const Eigen::MatrixXd& Rf, const Eigen::MatrixXd& r
 }
 
 void FeSolver::relinearize(double penaltyScale) {
-  struct Reset {
-    FeModel& m;
-    ~Reset() { m.setExtraVolumetricTangent(0); }
-  } reset{model_};
-  model_.setExtraVolumetricTangent(model_.penaltyBulkModulus() * (penaltyScale - 1));
-  Vector f;
-  SparseMatrix K = model_.pattern(), A = model_.pattern();
-  model_.assemble(x_, &f, &K);
-  for (ForceTerm* t : terms_) t->add(x_, f, &K);
+  const double extra = model_.penaltyBulkModulus() * (penaltyScale - 1);
+  SparseMatrix K, A = model_.pattern();
+  if (lastX_.size() == x_.size() && lastX_ == x_ && lastK_.nonZeros() == model_.pattern().nonZeros()) {
+    // The step's converged tangent is at hand (this state, these multipliers and penalty):
+    // only the extra volumetric stiffness is added to it.
+    K = lastK_;
+    model_.addExtraVolumetricTangent(x_, extra, &K);
+  } else {
+    struct Reset {
+      FeModel& m;
+      ~Reset() { m.setExtraVolumetricTangent(0); }
+    } reset{model_};
+    model_.setExtraVolumetricTangent(extra);
+    Vector f;
+    K = model_.pattern();
+    model_.assemble(x_, &f, &K);
+    for (ForceTerm* t : terms_) t->add(x_, f, &K);
+  }
   formStepMatrix(K, lastCm_, lastCk_, lastCd_, A);
   reduce(A);
   factorValid_ = false;  // not the step matrix: never reused as one

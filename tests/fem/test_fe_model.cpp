@@ -390,3 +390,27 @@ TEST(FeAssembly, ElementSubsetsAddUpToTheWholeForceAndCarryTheActivationChange) 
   EXPECT_LE((whole - part).norm(), 1e-12 * f.norm());
   EXPECT_THROW(m->assembleElements(x, {static_cast<int>(all.size())}, &fs), InputError);
 }
+
+TEST(FeAssembly, ExtraVolumetricTangentOnItsOwnEqualsTheAssembledDifference) {
+  // addExtraVolumetricTangent(k) is what setExtraVolumetricTangent(k) adds to the assembled
+  // tangent (and the force does not change).
+  for (CellType t : {CellType::Hex8, CellType::Tet4, CellType::Wedge6, CellType::Pyramid5}) {
+    FeSettings st;
+    st.incompressibility = Incompressibility::Hard;
+    FeModel m(block(2, 1, 1, Vec3(0.02, 0.01, 0.01), t), mooneyRivlin(), nullptr, st);
+    m.setPressureMultipliers(std::vector<double>(m.mesh().cells.size(), 120.0));
+    const Vector x = randomConfiguration(m, 3e-4, 3);
+    Vector f0, f1;
+    SparseMatrix K0, K1;
+    m.assemble(x, &f0, &K0);
+    const double k = 7.5e5;
+    m.setExtraVolumetricTangent(k);
+    m.assemble(x, &f1, &K1);
+    m.setExtraVolumetricTangent(0);
+    SparseMatrix K2 = K0;
+    m.addExtraVolumetricTangent(x, k, &K2);
+    EXPECT_EQ((f1 - f0).norm(), 0.0);
+    EXPECT_GT((K1 - K0).norm(), 1e-3 * K0.norm());
+    EXPECT_LE(SparseMatrix(K2 - K1).norm(), 1e-13 * K1.norm()) << static_cast<int>(t);
+  }
+}

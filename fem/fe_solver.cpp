@@ -175,12 +175,16 @@ void FeSolver::setCoupling(BoundaryCoupling* c) {
 }
 
 void FeSolver::couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B) {
+  // W = A_fc J and J' A_cc J, accumulated on transposes (contiguous columns of nz values).
   const int nz = static_cast<int>(J.cols());
   const double* av = A.valuePtr();
-  W_.setZero(static_cast<Eigen::Index>(free_.size()), nz);
-  for (const Entry& e : fcEntries_) W_.row(e.row) += av[e.k] * J.row(e.col);
-  Eigen::MatrixXd JAJ = Eigen::MatrixXd::Zero(nz, nz);
-  for (const Entry& e : ccEntries_) JAJ.noalias() += av[e.k] * J.row(e.row).transpose() * J.row(e.col);
+  const Eigen::MatrixXd Jt = J.transpose();
+  Eigen::MatrixXd Wt = Eigen::MatrixXd::Zero(nz, static_cast<Eigen::Index>(free_.size()));
+  for (const Entry& e : fcEntries_) Wt.col(e.row) += av[e.k] * Jt.col(e.col);
+  W_ = Wt.transpose();
+  Eigen::MatrixXd Tt = Eigen::MatrixXd::Zero(nz, J.rows());  // (A_cc J)'
+  for (const Entry& e : ccEntries_) Tt.col(e.row) += av[e.k] * Jt.col(e.col);
+  const Eigen::MatrixXd JAJ = Jt * Tt.transpose();
   Y_ = lin_.solve(W_);
   S_ = JAJ + B - W_.transpose() * Y_;
   Jlast_ = J;

@@ -87,7 +87,9 @@ class OpenMpCap {
 }  // namespace
 
 struct LinearSolver::Impl {
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
+  // The upper triangle: CHOLMOD then makes one permuted transpose of it per factorisation (a
+  // lower-triangle input takes two).
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Upper> llt;
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu;
   bool analysed = false, luAnalysed = false;
   Impl() { llt.cholmod().print = 0; }  // indefinite matrices are handled by the LU fall-back

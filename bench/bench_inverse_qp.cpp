@@ -67,6 +67,20 @@ int main(int argc, char** argv) {
   t0 = Clock::now();
   for (int k = 0; k < problems; ++k) itIpoptWarm += ipopt.solve(qps[k], prev[k]).iterations;
   const double tIpoptWarm = since(t0) / problems;
+  // Ipopt's default path-following (no Mehrotra predictor-corrector): the default before.
+  IpoptQpOptions plainOptions;
+  plainOptions.mehrotra = false;
+  IpoptQpSolver ipoptPlain(plainOptions);
+  ipoptPlain.solve(qps[0]);
+  long itPlain = 0;
+  double diffPlain = 0;
+  t0 = Clock::now();
+  for (int k = 0; k < problems; ++k) {
+    const QpResult r = ipoptPlain.solve(qps[k]);
+    itPlain += r.iterations;
+    diffPlain = std::max(diffPlain, (r.a - ai[k]).lpNorm<Eigen::Infinity>());
+  }
+  const double tPlain = since(t0) / problems;
   t0 = Clock::now();
   for (int k = 0; k < problems; ++k) {
     const QpResult r = box.solve(qps[k]);
@@ -92,6 +106,8 @@ int main(int argc, char** argv) {
               double(itIpopt) / problems);
   std::printf("  Ipopt, start a_prev        %9.1f us  %5.1f iterations  ratio %.2f\n",
               1e6 * tIpoptWarm, double(itIpoptWarm) / problems, tIpoptWarm / tIpopt);
+  std::printf("  Ipopt without Mehrotra     %9.1f us  %5.1f iterations  (Mehrotra / this: %.2f; answers differ by %.1e)\n",
+              1e6 * tPlain, double(itPlain) / problems, tIpopt / tPlain, diffPlain);
   std::printf("  box-QP, cold (from 0)      %9.1f us  %5.1f iterations  ratio %.4f (%.0fx faster)\n",
               1e6 * tCold, double(itCold) / problems, tCold / tIpopt, tIpopt / tCold);
   std::printf("  box-QP, warm (from a_prev) %9.1f us  %5.1f iterations  ratio %.4f (%.0fx faster)\n",

@@ -151,6 +151,7 @@ IpoptQpSolver::IpoptQpSolver(const IpoptQpOptions& o) : impl_(std::make_unique<I
     opts->SetStringValue("jac_c_constant", "yes");
     opts->SetStringValue("jac_d_constant", "yes");
     opts->SetStringValue("mu_strategy", "adaptive");
+    if (o.mehrotra) opts->SetStringValue("mehrotra_algorithm", "yes");
     // Ipopt relaxes bounds by 1e-8 by default; the solution would then sit up to 1e-8
     // outside the box and, clipped back, be 1e-8 off the face's minimiser. Keep them exact.
     opts->SetNumericValue("bound_relax_factor", 0.0);

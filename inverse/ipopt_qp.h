@@ -13,6 +13,10 @@ struct IpoptQpOptions {
   double tolerance = 1e-10;  // Ipopt "tol"
   int maxIterations = 3000;  // Ipopt "max_iter"
   int printLevel = 0;        // Ipopt "print_level" (0 = silent)
+  // Ipopt "mehrotra_algorithm": Mehrotra's predictor-corrector, which Ipopt recommends for
+  // convex QPs (the tracking QP is one). bench_inverse_qp: 8.7 instead of 11.6 iterations and
+  // 6.6 instead of 12.2 ms per solve, the same accuracy (docs/inverse.md).
+  bool mehrotra = true;
 };
 
 class IpoptQpSolver {

@@ -4,7 +4,8 @@
 // step, with Ipopt and the box-QP side by side. Targets come from a forward run (GGP and SL
 // ramped in). Baselines in the same run: one plain forward step of the coupled model
 // (modified Newton, the default) and one with full Newton (the default before), so that
-// runs on a loaded machine compare as ratios.
+// runs on a loaded machine compare as ratios; and the box-QP controller once more on
+// full-Newton steps, with the largest activation difference between the two.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -70,8 +71,21 @@ int main(int argc, char** argv) {
   std::printf("inverse bench: %zu tongue targets, %zu exciters, h = %.2f s, %d steps; baseline forward step %.1f ms "
               "(full Newton: %.1f ms)\n",
               nodes.size(), truth.exciters().size(), h, steps, forwardBaseline * 1e3, fullNewtonBaseline * 1e3);
-  for (const inverse::QpSolver solver : {inverse::QpSolver::Ipopt, inverse::QpSolver::BoxQp}) {
-    model::CoupledModel m(L);
+  // The box-QP once more on full-Newton forward steps: how far modified Newton (the default)
+  // moves the controller's answers (both converge to the solver's tolerances).
+  struct Run {
+    const char* name;
+    inverse::QpSolver solver;
+    bool fullNewton;
+  };
+  std::vector<std::vector<double>> acts[2];  // box-QP: modified, full Newton
+  double meanErrs[2] = {0, 0};
+  for (const Run& run : {Run{"Ipopt", inverse::QpSolver::Ipopt, false}, Run{"box-QP", inverse::QpSolver::BoxQp, false},
+                         Run{"box-QP, full Newton", inverse::QpSolver::BoxQp, true}}) {
+    const inverse::QpSolver solver = run.solver;
+    model::CoupledOptions o;
+    if (run.fullNewton) o.solver.reuseFactorization = false;
+    model::CoupledModel m(L, o);
     m.initialize();
     std::vector<inverse::Target> targets;
     for (int n : nodes) {
@@ -98,14 +112,16 @@ int main(int argc, char** argv) {
       solves += s.qpSolves;
       worst = std::max(worst, s.trackingError);
       meanErr += s.trackingError / steps;
+      if (solver == inverse::QpSolver::BoxQp) acts[run.fullNewton].push_back(s.activations);
     }
+    if (solver == inverse::QpSolver::BoxQp) meanErrs[run.fullNewton] = meanErr;
     const double wall = since(t0);
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     const int qps = solves > 0 ? solves : 1;
     std::printf("%-6s: %.2f s wall (%.2f s CPU) for %.2f s (%.1f s per simulated s; target 15 s: ratio %.2f); per step %.2f "
                 "forward steps (= %.2f baseline, %.2f full-Newton baseline), %.1f factorisations; forward %.0f %%, "
                 "linearisation %.0f %%, QP %.2f %% (%.3f ms per solve); RMS tracking error mean %.4f mm, worst %.3f mm\n",
-                solver == inverse::QpSolver::Ipopt ? "Ipopt" : "box-QP", wall, cpu, seconds, wall / seconds, wall / seconds / 15.0, double(its) / steps,
+                run.name, wall, cpu, seconds, wall / seconds, wall / seconds / 15.0, double(its) / steps,
                 wall / steps / forwardBaseline, wall / steps / fullNewtonBaseline, double(facs) / steps, 100 * fwd / wall,
                 100 * lin / wall, 100 * qp / wall, qp / qps * 1e3, meanErr * 1e3, worst * 1e3);
     std::printf("        per step: forward %.0f ms (%.2f steps, %.0f ms each), linearisation %.0f ms (%.2f H evaluations, %.0f ms "
@@ -114,5 +130,11 @@ int main(int argc, char** argv) {
                 lin / std::max(1, lins) * 1e3, qp / steps * 1e3, double(solves) / steps, (wall - fwd - lin - qp) / steps * 1e3,
                 double(facs) / steps);
   }
+  double da = 0;
+  for (std::size_t i = 0; i < acts[0].size() && i < acts[1].size(); ++i)
+    for (std::size_t k = 0; k < acts[0][i].size(); ++k) da = std::max(da, std::abs(acts[0][i][k] - acts[1][i][k]));
+  std::printf("box-QP, modified vs full Newton: max activation difference %.2g over %d steps (controller tolerance %.0e), "
+              "mean RMS tracking error %.4f vs %.4f mm\n",
+              da, steps, inverse::ControllerSettings{}.tolerance, meanErrs[0] * 1e3, meanErrs[1] * 1e3);
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "fem/invariants.h"
 #include "src/core/element_shape.h"
 #include "src/core/error.h"
 
@@ -248,13 +249,15 @@ double FeModel::elementForce(int e, const Vector& x, Eigen::Matrix<double, 3 * N
       const auto dN = q.dNdX.template topRows<N>();
       double J;
       const Eigen::Matrix3d F = checkedGradient<N>(e, xe, dN, J);
-      matrix_->evaluate(F, split, r);
+      const Kinematics kin(F);  // shared by the matrix and every fibre of the element
+      r.tangent = Ke != nullptr;   // a force-only assembly needs no material tangent
+      matrix_->evaluate(kin, split, r);
       if (stiff != 1.0) {
         r.S *= stiff;
-        r.D *= stiff;
+        if (Ke) r.D *= stiff;
         r.W *= stiff;
       }
-      for (const auto& [b, k2] : elementBundles_[e]) fibre_->evaluate(F, bundles_[b].fibres[k2], bundles_[b].activation, r);
+      for (const auto& [b, k2] : elementBundles_[e]) fibre_->evaluate(kin, bundles_[b].fibres[k2], bundles_[b].activation, r);
       energy += q.w0 * r.W;
       const Eigen::Matrix<double, N, 3> PG = dN * (F * r.S).transpose();  // rows: (P grad N_a)^T
       for (int a = 0; a < N; ++a) fe.template segment<3>(3 * a) += q.w0 * PG.row(a).transpose();
@@ -380,24 +383,31 @@ void FeModel::elementViscous(int e, const Vector& x, Eigen::Matrix<double, 3 * N
   if (split) Ce.noalias() += (kappa / v) * dv * dv.transpose();
 }
 
-// Checks x, zeroes the matrix on the global pattern, and calls body(e, N) for every element
-// with its node count N as a compile-time constant.
+void FeModel::checkPositions(const Vector& x) const {
+  if (x.size() != numDofs()) throw InputError("FE model: position vector of size " + std::to_string(x.size()) + ", expected " + std::to_string(numDofs()));
+}
+
+// Calls body(e, N) with element e's node count N as a compile-time constant.
+template <class Body>
+void FeModel::dispatchElement(int e, Body&& body) const {
+  switch (mesh_.cells[e].size()) {
+    case 8: body(e, std::integral_constant<int, 8>{}); break;
+    case 4: body(e, std::integral_constant<int, 4>{}); break;
+    case 6: body(e, std::integral_constant<int, 6>{}); break;
+    case 5: body(e, std::integral_constant<int, 5>{}); break;
+    default: throw InputError("FE model: unsupported element size " + std::to_string(mesh_.cells[e].size()));
+  }
+}
+
+// Checks x, zeroes the matrix on the global pattern, and calls body(e, N) for every element.
 template <class Body>
 void FeModel::forEachElement(const Vector& x, SparseMatrix* K, Body&& body) const {
-  if (x.size() != numDofs()) throw InputError("FE model: position vector of size " + std::to_string(x.size()) + ", expected " + std::to_string(numDofs()));
+  checkPositions(x);
   if (K) {
     if (K->nonZeros() != pattern_.nonZeros() || K->rows() != numDofs()) *K = pattern_;
     std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), 0.0);
   }
-  for (int e = 0; e < static_cast<int>(mesh_.cells.size()); ++e) {
-    switch (mesh_.cells[e].size()) {
-      case 8: body(e, std::integral_constant<int, 8>{}); break;
-      case 4: body(e, std::integral_constant<int, 4>{}); break;
-      case 6: body(e, std::integral_constant<int, 6>{}); break;
-      case 5: body(e, std::integral_constant<int, 5>{}); break;
-      default: throw InputError("FE model: unsupported element size " + std::to_string(mesh_.cells[e].size()));
-    }
-  }
+  for (int e = 0; e < static_cast<int>(mesh_.cells.size()); ++e) dispatchElement(e, body);
 }
 
 void FeModel::assembleViscous(const Vector& x, SparseMatrix* C) const {
@@ -417,6 +427,34 @@ double FeModel::assemble(const Vector& x, Vector* f, SparseMatrix* K) const {
   ++assemblies_;
   assemblySeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return energy;
+}
+
+void FeModel::assembleElements(const Vector& x, const std::vector<int>& elements, Vector* f) const {
+  checkPositions(x);
+  f->setZero(numDofs());
+  const auto start = std::chrono::steady_clock::now();
+  for (int e : elements) {
+    if (e < 0 || e >= static_cast<int>(mesh_.cells.size()))
+      throw InputError("FE model: element " + std::to_string(e) + " is not in the mesh");
+    dispatchElement(e, [&](int el, auto n) { assembleType<decltype(n)::value>(el, x, f, nullptr); });
+  }
+  assemblySeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void FeModel::addExtraVolumetricTangent(const Vector& x, double k, SparseMatrix* K) const {
+  checkPositions(x);
+  if (K->nonZeros() != pattern_.nonZeros() || K->rows() != numDofs())
+    throw InputError("FE model: the tangent to add to is not on the model's pattern");
+  if (settings_.incompressibility != Incompressibility::Hard || k == 0) return;
+  for (int e = 0; e < static_cast<int>(mesh_.cells.size()); ++e)
+    dispatchElement(e, [&](int el, auto n) {
+      constexpr int N = decltype(n)::value;
+      double v;
+      Eigen::Matrix<double, 3 * N, 1> dv;
+      volumeTerm<N>(el, x, v, dv, nullptr);
+      const Eigen::Matrix<double, 3 * N, 3 * N> Ke = (k / restVolume_[el]) * dv * dv.transpose();
+      scatterAdd(el, Ke.data(), 3 * N, K);
+    });
 }
 
 double FeModel::elementVolume(int e, const Vector& x) const {

@@ -175,12 +175,16 @@ void FeSolver::setCoupling(BoundaryCoupling* c) {
 }
 
 void FeSolver::couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B) {
+  // W = A_fc J and J' A_cc J, accumulated on transposes (contiguous columns of nz values).
   const int nz = static_cast<int>(J.cols());
   const double* av = A.valuePtr();
-  W_.setZero(static_cast<Eigen::Index>(free_.size()), nz);
-  for (const Entry& e : fcEntries_) W_.row(e.row) += av[e.k] * J.row(e.col);
-  Eigen::MatrixXd JAJ = Eigen::MatrixXd::Zero(nz, nz);
-  for (const Entry& e : ccEntries_) JAJ.noalias() += av[e.k] * J.row(e.row).transpose() * J.row(e.col);
+  const Eigen::MatrixXd Jt = J.transpose();
+  Eigen::MatrixXd Wt = Eigen::MatrixXd::Zero(nz, static_cast<Eigen::Index>(free_.size()));
+  for (const Entry& e : fcEntries_) Wt.col(e.row) += av[e.k] * Jt.col(e.col);
+  W_ = Wt.transpose();
+  Eigen::MatrixXd Tt = Eigen::MatrixXd::Zero(nz, J.rows());  // (A_cc J)'
+  for (const Entry& e : ccEntries_) Tt.col(e.row) += av[e.k] * Jt.col(e.col);
+  const Eigen::MatrixXd JAJ = Jt * Tt.transpose();
   Y_ = lin_.solve(W_);
   S_ = JAJ + B - W_.transpose() * Y_;
   Jlast_ = J;
@@ -188,38 +192,77 @@ void FeSolver::couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, co
 
 void FeSolver::couplingDirection(const Vector& Rf, const Vector& rTot, const Vector& phi, const Eigen::MatrixXd& G,
                                  Vector& dx, Vector& dz, Vector& lambda) const {
+  Eigen::MatrixXd X, Z, L;
+  couplingSolve(Rf, rTot, phi, G, X, Z, L);
+  dx = X.col(0);
+  dz = Z.col(0);
+  lambda += L.col(0);
+}
+
+void FeSolver::couplingSolve(const Eigen::MatrixXd& Rf, const Eigen::MatrixXd& rTot, const Eigen::MatrixXd& phi,
+                             const Eigen::MatrixXd& G, Eigen::MatrixXd& dx, Eigen::MatrixXd& dz, Eigen::MatrixXd& dlambda) const {
   // Eliminate dx_f = -A_ff^-1 (R_f + W dz); then the dense bordered system on dz and the
-  // multiplier increment.
+  // multiplier increment. One column per right-hand side: one multi-column back-solve with
+  // the factorised A_ff and one LU of the bordered matrix for all of them.
   const int nz = static_cast<int>(S_.rows()), m = static_cast<int>(G.rows());
-  const Vector y0 = lin_.solve(Rf);
+  // Columns of Rf that are zero (an exciter of point muscles only) have y0 = 0: only the
+  // others go through the back-solve.
+  std::vector<Eigen::Index> cols;
+  for (Eigen::Index c = 0; c < Rf.cols(); ++c)
+    if (Rf.col(c).any()) cols.push_back(c);
+  Eigen::MatrixXd y0;
+  if (cols.size() == static_cast<std::size_t>(Rf.cols())) {
+    y0 = lin_.solve(Rf);
+  } else {
+    y0.setZero(Rf.rows(), Rf.cols());
+    if (!cols.empty()) {
+      Eigen::MatrixXd sub(Rf.rows(), static_cast<Eigen::Index>(cols.size()));
+      for (std::size_t j = 0; j < cols.size(); ++j) sub.col(j) = Rf.col(cols[j]);
+      sub = lin_.solve(sub);
+      for (std::size_t j = 0; j < cols.size(); ++j) y0.col(cols[j]) = sub.col(j);
+    }
+  }
   Eigen::MatrixXd K(nz + m, nz + m);
   K.setZero();
   K.topLeftCorner(nz, nz) = S_;
   K.block(0, nz, nz, m) = G.transpose();
   K.block(nz, 0, m, nz) = G;
-  Vector rhs(nz + m);
-  rhs.head(nz) = -rTot + W_.transpose() * y0;
-  rhs.tail(m) = -phi;
+  Eigen::MatrixXd rhs(nz + m, Rf.cols());
+  rhs.topRows(nz) = -rTot + W_.transpose() * y0;
+  rhs.bottomRows(m) = -phi;
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(K);
-  const Vector sol = lu.solve(rhs);
-  // Backward-error check (FullPivLU is backward stable, so only a singular system fails it).
-  if (!sol.allFinite() || (K * sol - rhs).norm() > 1e-8 * (K.norm() * sol.norm() + rhs.norm()) + 1e-300)
-    throw NumericalError("coupled step: the bordered body/constraint system is singular (redundant or conflicting constraints?)");
-  dz = sol.head(nz);
-  lambda += sol.tail(m);
+  const Eigen::MatrixXd sol = lu.solve(rhs);
+  // Backward-error check per right-hand side (FullPivLU is backward stable, so only a
+  // singular system fails it).
+  const double kn = K.norm();
+  for (Eigen::Index c = 0; c < sol.cols(); ++c)
+    if (!sol.col(c).allFinite() ||
+        (K * sol.col(c) - rhs.col(c)).norm() > 1e-8 * (kn * sol.col(c).norm() + rhs.col(c).norm()) + 1e-300)
+      throw NumericalError("coupled step: the bordered body/constraint system is singular (redundant or conflicting constraints?)");
+  dz = sol.topRows(nz);
+  dlambda = sol.bottomRows(m);
   dx = -y0 - Y_ * dz;
 }
 
 void FeSolver::relinearize(double penaltyScale) {
-  struct Reset {
-    FeModel& m;
-    ~Reset() { m.setExtraVolumetricTangent(0); }
-  } reset{model_};
-  model_.setExtraVolumetricTangent(model_.penaltyBulkModulus() * (penaltyScale - 1));
-  Vector f;
-  SparseMatrix K = model_.pattern(), A = model_.pattern();
-  model_.assemble(x_, &f, &K);
-  for (ForceTerm* t : terms_) t->add(x_, f, &K);
+  const double extra = model_.penaltyBulkModulus() * (penaltyScale - 1);
+  SparseMatrix K, A = model_.pattern();
+  if (lastX_.size() == x_.size() && lastX_ == x_ && lastK_.nonZeros() == model_.pattern().nonZeros()) {
+    // The step's converged tangent is at hand (this state, these multipliers and penalty):
+    // only the extra volumetric stiffness is added to it.
+    K = lastK_;
+    model_.addExtraVolumetricTangent(x_, extra, &K);
+  } else {
+    struct Reset {
+      FeModel& m;
+      ~Reset() { m.setExtraVolumetricTangent(0); }
+    } reset{model_};
+    model_.setExtraVolumetricTangent(extra);
+    Vector f;
+    K = model_.pattern();
+    model_.assemble(x_, &f, &K);
+    for (ForceTerm* t : terms_) t->add(x_, f, &K);
+  }
   formStepMatrix(K, lastCm_, lastCk_, lastCd_, A);
   reduce(A);
   factorValid_ = false;  // not the step matrix: never reused as one
@@ -234,27 +277,37 @@ void FeSolver::relinearize(double penaltyScale) {
 }
 
 void FeSolver::solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, Vector* dz) const {
+  Eigen::MatrixXd X, Z;
+  solveLastSystem(Eigen::MatrixXd(rf), Eigen::MatrixXd(rz), &X, &Z);
+  *dx = X.col(0);
+  *dz = Z.cols() ? Vector(Z.col(0)) : Vector();
+}
+
+void FeSolver::solveLastSystem(const Eigen::MatrixXd& rf, const Eigen::MatrixXd& rz, Eigen::MatrixXd* dx,
+                               Eigen::MatrixXd* dz) const {
   const int nf = static_cast<int>(free_.size());
-  Vector rff(nf);
-  for (int i = 0; i < nf; ++i) rff[i] = rf[free_[i]];
-  Vector dxf;
-  dx->setZero(model_.numDofs());
+  const Eigen::Index nr = rf.cols();
+  Eigen::MatrixXd rff(nf, nr);
+  for (int i = 0; i < nf; ++i) rff.row(i) = rf.row(free_[i]);
+  Eigen::MatrixXd dxf;
+  dx->setZero(model_.numDofs(), nr);
   if (coupling_) {
-    Eigen::VectorXd phi0 = Eigen::VectorXd::Zero(lambdaC_.size()), lam = Eigen::VectorXd::Zero(lambdaC_.size());
-    Eigen::MatrixXd G;
+    Eigen::VectorXd phi0 = Eigen::VectorXd::Zero(lambdaC_.size());
+    Eigen::MatrixXd G, lam;
     coupling_->constraints(&phi0, &G);
-    phi0.setZero();
     // The driven rows of rf act on the coupling through J' (as the reactions do in its
     // residual). The bordered solve takes residuals: pass the negated right-hand sides.
-    const Vector rzAll = rz + Jlast_.transpose() * drivenPart(rf);
-    couplingDirection(-rff, -rzAll, phi0, G, dxf, *dz, lam);
-    const Vector dc = Jlast_ * *dz;
-    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) (*dx)[drivenDofs_[k]] = dc[k];
+    Eigen::MatrixXd rfc(drivenDofs_.size(), nr);
+    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) rfc.row(k) = rf.row(drivenDofs_[k]);
+    const Eigen::MatrixXd rzAll = rz + Jlast_.transpose() * rfc;
+    couplingSolve(-rff, -rzAll, Eigen::MatrixXd::Zero(G.rows(), nr), G, dxf, *dz, lam);
+    const Eigen::MatrixXd dc = Jlast_ * *dz;
+    for (std::size_t k = 0; k < drivenDofs_.size(); ++k) dx->row(drivenDofs_[k]) = dc.row(k);
   } else {
     dxf = lin_.solve(rff);
-    dz->resize(0);
+    dz->resize(0, nr);
   }
-  for (int i = 0; i < nf; ++i) (*dx)[free_[i]] = dxf[i];
+  for (int i = 0; i < nf; ++i) dx->row(free_[i]) = dxf.row(i);
 }
 
 SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, const Vector& vn, const Vector& Fn) {
@@ -277,15 +330,20 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   Vector Rf(nf), dx(nf), xPrev, dz = Vector::Zero(nz), zPrev, lamPrev, lamNew;
   Vector rTot = Vector::Zero(nz), phi;
   Eigen::MatrixXd B, G;
+  bool freshB = false;  // B is this iteration's
   double r0 = -1, rPrev = 1e300, lastStep = 1e300;
   bool laterSolve = false;  // not the step's first solve: its start may already be converged
-  // Modified Newton (settings_.reuseFactorization, uncoupled solves): the factorisation
-  // of an earlier iteration, solve or step is kept while each iteration still reduces the
-  // residual by `contraction`; iterations that keep it assemble the force only. The
-  // convergence tests are the same, so the answer is that of full Newton.
-  const bool reuse = settings_.reuseFactorization && !coupling_;
+  // Modified Newton (settings_.reuseFactorization): the factorisation of an earlier
+  // iteration, solve or step is kept while each iteration still reduces the residual by
+  // `contraction`; iterations that keep it assemble the force only (and, coupled, skip the
+  // bodies' Jacobian). The convergence tests are the same, so the answer is that of full
+  // Newton to the solver's tolerances. Coupled solves keep a factorisation (with its Schur
+  // complement) within one step attempt only: a step never depends on an earlier step's
+  // matrices, so a run restored from a snapshot continues with the same numbers.
+  const bool reuse = settings_.reuseFactorization;
   constexpr double contraction = 0.25;
-  const bool factorFits = reuse && factorValid_ && lastCm_ == cm && lastCk_ == ck && lastCd_ == cd;
+  const bool factorFits = reuse && factorValid_ && (!coupling_ || factorThisAttempt_) && lastCm_ == cm && lastCk_ == ck &&
+                          lastCd_ == cd;
   bool haveFactor = factorFits;
   // The converged tangent is needed as the next step's damping / trapezoidal tangent.
   const bool needConvergedK = kind == Kind::Trap || (kind == Kind::BE && s.stiffnessDamping != 0) || !reuse;
@@ -346,7 +404,9 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     if (coupling_) {
       coupling_->constraints(&phi, &G);
       if (lambdaC_.size() != G.rows()) lambdaC_ = Vector::Zero(G.rows());
-      coupling_->residual(drivenPart(R), lambdaC_, &rTot, &B);
+      // The bodies' Jacobian B only where a refactorisation may follow (else below, when one does).
+      freshB = !(reuse && haveFactor);
+      coupling_->residual(drivenPart(R), lambdaC_, &rTot, freshB ? &B : nullptr);
       rn2 += rTot.squaredNorm();
       phiErr = phi.size() ? phi.lpNorm<Eigen::Infinity>() : 0.0;
     }
@@ -412,19 +472,19 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     const bool looseMet = loose && solves > 0 && rn <= rtolOverride_ * r0;
     if (held && (lastTight_ || looseMet || small)) {
       st.newtonIterations = solves;
-      // Force and tangent at the converged state: the next step starts here.
-      if (!withK && needConvergedK) {
-        model_.assemble(x, &f, &K);
-        for (ForceTerm* t : terms_) t->add(x, f, &K);
-        withK = true;
-      }
+      // Force and tangent at the converged state: the next step starts here. A tangent
+      // still to assemble is assembled when the step ends (attempt()): only the step's
+      // last solve's is used, and an augmented-Lagrangian step has several.
       lastX_ = x;
       lastF_ = f;
       if (withK) {
         std::swap(lastK_, K);
       } else {
-        lastK_.resize(0, 0);  // no tangent here (not needed by the next step)
-        lastX_.resize(0);
+        lastK_.resize(0, 0);  // no tangent here (yet, or not needed by the next step)
+        if (needConvergedK)
+          convergedKPending_ = true;
+        else
+          lastX_.resize(0);
       }
       return st;
     }
@@ -439,7 +499,11 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       reduce(A);
       factorValid_ = false;
       if (!lin_.factorize(Aff_)) throw Diverged{solves, rn};
-      if (coupling_) couplingSchur(A, coupling_->drivenJacobian(), B);
+      if (coupling_) {
+        if (!freshB) coupling_->residual(drivenPart(R), lambdaC_, &rTot, &B);
+        couplingSchur(A, coupling_->drivenJacobian(), B);
+        factorThisAttempt_ = true;
+      }
       Afull_ = A;
       ++st.factorizations;
       haveFactor = true;
@@ -542,6 +606,8 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
     ~ResetTolerance() { r = 0; }
   } resetTol{rtolOverride_};
   stepR0_ = -1;
+  factorThisAttempt_ = false;
+  convergedKPending_ = false;
   for (int aug = 0;; ++aug) {
     rtolOverride_ = tight ? 0.0 : loose;
     const SolveStats s = newton(h, kind, x, xn, vn, Fn);
@@ -571,6 +637,16 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
       model_.setPenaltyBulkModulus(std::min(4 * model_.penaltyBulkModulus(), 1e4 * model_.matrixMaterial().shearModulus()));
     prevErr = err;
     ++total.augmentedIterations;
+  }
+  if (convergedKPending_) {
+    // The last solve's converged tangent, the next step's K(x_n) (dropped below when the
+    // penalty was raised in this step).
+    convergedKPending_ = false;
+    if (model_.penaltyBulkModulus() == kappa0) {
+      Vector f;
+      model_.assemble(x, &f, &lastK_);
+      for (ForceTerm* t : terms_) t->add(x, f, &lastK_);
+    }
   }
   if (kind == Kind::BE) v_ = (x - xn) / h;
   if (kind == Kind::Trap) v_ = 2.0 * (x - xn) / h - vn;

@@ -25,7 +25,10 @@ struct SolverSettings {
   int maxAugmentedIterations = 30;  // hard incompressibility
   double augmentedInnerTolerance = 1e-4;  // relative residual of the inner solves before the last (<= rtol: all tight)
   int maxRetries = 4;               // step halvings after an inversion or a diverging Newton
-  bool reuseFactorization = false;  // modified Newton across iterations and steps (uncoupled); refactorises when an iteration reduces the residual by less than 4x
+  // Modified Newton: keeps a factorisation while each iteration reduces the residual by 4x
+  // or more, across iterations, augmented-Lagrangian solves and (uncoupled) steps; coupled
+  // to bodies, within one step attempt (with its Schur complement).
+  bool reuseFactorization = false;
   double constraintTolerance = 1e-10;  // m: coupling position constraints at convergence
   // The step's first Newton matrix uses the start-of-step tangent K(x_n) when the step has
   // it (damping or trapezoidal), so that iteration assembles the force only.
@@ -68,6 +71,9 @@ class FeSolver {
   // (driven rows from J dz, fixed rows 0) and dz. Constraints are held (G dz = 0). This is
   // the excitation response of the inverse controller.
   void solveLastSystem(const Vector& rf, const Vector& rz, Vector* dx, Vector* dz) const;
+  // The same for several right-hand sides at once (one column each): one multi-column
+  // back-solve with the factorisation and one LU of the bordered system for all columns.
+  void solveLastSystem(const Eigen::MatrixXd& rf, const Eigen::MatrixXd& rz, Eigen::MatrixXd* dx, Eigen::MatrixXd* dz) const;
   // Refactorises the last step's system at the current (converged) state, with the
   // volumetric penalty scaled by `penaltyScale` (hard incompressibility: a stiff penalty
   // makes the linear response nearly isochoric, as the converged multipliers make the
@@ -140,6 +146,10 @@ class FeSolver {
   void couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B);
   void couplingDirection(const Vector& Rf, const Vector& rTot, const Vector& phi, const Eigen::MatrixXd& G, Vector& dx,
                          Vector& dz, Vector& lambda) const;
+  // The bordered solve for several right-hand sides (columns): dx_f, dz and the multiplier
+  // increments.
+  void couplingSolve(const Eigen::MatrixXd& Rf, const Eigen::MatrixXd& rTot, const Eigen::MatrixXd& phi,
+                     const Eigen::MatrixXd& G, Eigen::MatrixXd& dx, Eigen::MatrixXd& dz, Eigen::MatrixXd& dlambda) const;
   void rebuildReduced();
   Vector drivenPart(const Vector& full) const;  // the coupling's driven DOFs of a full vector
   void formStepMatrix(const SparseMatrix& K, double cm, double ck, double cd, SparseMatrix& A);
@@ -167,7 +177,9 @@ class FeSolver {
   double length_ = 1;
   double loadScale_ = 1;  // static load stepping: fraction of gravity applied
   double rtolOverride_ = 0;
-  bool factorValid_ = false;  // lin_ holds the step matrix with coefficients lastC*_ (relinearize clears it)
+  bool factorValid_ = false;
+  bool factorThisAttempt_ = false;  // coupled: lin_ and the Schur pieces are from this step attempt
+  bool convergedKPending_ = false;  // lastX_, lastF_ are set, lastK_ is to be assembled there  // lin_ holds the step matrix with coefficients lastC*_ (relinearize clears it)
   double stepR0_ = -1;              // first residual of the current step (attempt)
   bool lastTight_ = false;          // the last Newton solve met the tight residual tolerance
   bool reuseLastAssembly_ = false;  // the next solve starts where the last ended, same forces

@@ -32,7 +32,14 @@ class PalateContact;
 std::optional<core::Vec3> gravityForPosture(const std::string& posture, const core::Vec3& modelGravity);
 
 struct CoupledOptions {
-  fem::SolverSettings solver;
+  // Modified Newton by default: the coupled step keeps a factorisation (and its Schur
+  // complement) across Newton iterations and augmented-Lagrangian solves of one step while
+  // each iteration still reduces the residual 4x (bench/bench_coupled.cpp compares both).
+  fem::SolverSettings solver = [] {
+    fem::SolverSettings s;
+    s.reuseFactorization = true;
+    return s;
+  }();
   std::optional<core::Vec3> gravity;  // overrides the model file's (e.g. supine: (-g, 0, 0))
   bool eulerAngles = true;            // Euler-angle free mobilisers (no quaternion drift in q = q_n + N z)
   bool contact = false;               // tongue-palate contact (penalty inside the step)
@@ -94,8 +101,8 @@ class CoupledModel {
 
   // Linearisation of the last step: column k is the change of the end-of-step velocities
   // per unit activation of exciter k (rows: the FE DOFs, 3 per node, then the body
-  // mobilities u), from the step's factorised system (one bordered back-solve per exciter;
-  // pressure multipliers held). This is H of the inverse controller.
+  // mobilities u), from the step's factorised system (one bordered back-solve with a column
+  // per exciter; pressure multipliers held). This is H of the inverse controller.
   Eigen::MatrixXd excitationResponse();
   void setResponsePenaltyScale(double s) { responsePenaltyScale_ = s; }
   int numVelocities() const { return fe_->numDofs() + state_.getNU(); }
@@ -132,6 +139,7 @@ class CoupledModel {
   double lastStep_ = 0;
   void advanceAuxiliaryStates(double h);
   double responsePenaltyScale_ = 100;
+  std::vector<std::vector<int>> exciterElements_;  // per exciter: the elements of its bundles (sorted)
 };
 
 }  // namespace orosim::model

@@ -183,6 +183,21 @@ TEST(RunPipeline, InterruptedInverseResumes) {
   r = clitest::run(base + " --out " + whole.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(readText(cut / "activations.csv"), readText(whole / "activations.csv"));
+  // orosim compare: the two runs side by side; identical activations correlate with r = 1.
+  r = clitest::run("compare " + cut.string() + " " + whole.string() + " --out " + (cut.parent_path() / "run_mini_compare.html").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json cmp = readJson(cut.parent_path() / "run_mini_compare.json");
+  int varying = 0;
+  for (const auto& c : cmp.at("correlation"))
+    if (!c.at("r").is_null()) {
+      EXPECT_NEAR(c.at("r").get<double>(), 1.0, 1e-9) << c.at("exciter");
+      ++varying;
+    }
+  EXPECT_GE(varying, 10);
+  EXPECT_TRUE(fs::exists(cut.parent_path() / "run_mini_compare.html"));
+  r = clitest::run("compare " + cut.string() + " " + (cut.parent_path() / "no_such_run").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("no results.json"), std::string::npos) << r.out;
 }
 
 // Bad datasets stop before any heavy work: one clear message, exit status 2, nothing run.

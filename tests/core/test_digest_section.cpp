@@ -11,6 +11,7 @@
 #include "tests/core/test_util.h"
 
 using namespace orosim::core;
+using orosim::testing::unitCube;
 
 TEST(Digest, Fnv1aTestVectors) {
   EXPECT_EQ(fnv1a(""), 0xcbf29ce484222325ull);
@@ -25,13 +26,6 @@ TEST(Digest, Fnv1aTestVectors) {
 
 namespace {
 
-TriMesh unitCube() {
-  TriMesh m;
-  for (int i = 0; i < 8; ++i) m.vertices.emplace_back(i & 1, (i >> 1) & 1, (i >> 2) & 1);
-  m.faces = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
-             {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
-  return m;
-}
 
 // A UV sphere of radius r.
 TriMesh sphere(double r, int nu, int nv) {

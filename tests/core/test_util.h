@@ -29,6 +29,15 @@ inline std::string tmpDir(const std::string& name) {
   return d.string();
 }
 
+// Unit cube [0,1]^3, outward triangles; vertex index = x + 2y + 4z.
+inline core::TriMesh unitCube() {
+  core::TriMesh m;
+  for (int i = 0; i < 8; ++i) m.vertices.emplace_back(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+  m.faces = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+             {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  return m;
+}
+
 // One cell of type t at its reference (natural) coordinates.
 inline core::VolumeMesh referenceCell(core::CellType t) {
   core::VolumeMesh m;

@@ -24,6 +24,7 @@
 #include "src/core/log.h"
 #include "src/core/model_loader.h"
 #include "src/core/progress.h"
+#include "src/core/text_input.h"
 #include "src/model/model_airway.h"
 
 namespace orosim::cli {
@@ -89,13 +90,6 @@ TargetFile readTargets(const std::string& path, const core::LoadedModel& L, cons
   return out;
 }
 
-
-std::string numberText(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
 
 // "first-seed", "second-seed" or "WM,WA,WD".
 std::array<double, 3> parseWeights(const std::string& spec) {
@@ -244,19 +238,19 @@ int runInverse(const InverseJob& job) {
   for (const inverse::KeyFrame& k : inverse::parseKeyTimes(o->keyTimes, "--key-times")) keys.push_back(k);
   for (const inverse::KeyFrame& k : keys)
     if (k.time - t0 > steps * o->step + 1e-9 || k.time < t0 - 1e-9)
-      throw InputError(o->targets + ": key frame " + k.label + " (t = " + numberText(k.time) +
-                       " s) is outside the simulated time " + numberText(t0) + " .. " +
-                       numberText(t0 + steps * o->step) + " s");
+      throw InputError(o->targets + ": key frame " + k.label + " (t = " + core::formatDouble(k.time) +
+                       " s) is outside the simulated time " + core::formatDouble(t0) + " .. " +
+                       core::formatDouble(t0 + steps * o->step) + " s");
   inverse::InverseController c(m, std::move(tf.targets), tf.trajectories, cs);
 
   // What the run depends on: a checkpoint is used only by a run with the same.
   std::ostringstream fp;
-  fp << "model " << core::fileDigest(o->model) << " targets " << core::fileDigest(o->targets) << " step " << numberText(o->step)
-     << " steps " << steps << " qp " << o->qp << " weights " << numberText(cs.trackingWeight) << ","
-     << numberText(cs.activationWeight) << "," << numberText(cs.dampingWeight) << " iterations " << cs.maxIterations
-     << " tolerance " << numberText(cs.tolerance) << " gravity " << o->gravity << " contact " << o->contact
+  fp << "model " << core::fileDigest(o->model) << " targets " << core::fileDigest(o->targets) << " step " << core::formatDouble(o->step)
+     << " steps " << steps << " qp " << o->qp << " weights " << core::formatDouble(cs.trackingWeight) << ","
+     << core::formatDouble(cs.activationWeight) << "," << core::formatDouble(cs.dampingWeight) << " iterations " << cs.maxIterations
+     << " tolerance " << core::formatDouble(cs.tolerance) << " gravity " << o->gravity << " contact " << o->contact
      << " every " << o->every;
-  for (double r : cs.exciterWeights) fp << " " << numberText(r);
+  for (double r : cs.exciterWeights) fp << " " << core::formatDouble(r);
   const std::string fingerprint = fp.str();
   const fs::path work = o->out + ".checkpoint";  // checkpoint and VTU frames of the run in progress
   const fs::path stateFile = work / "state.bin";

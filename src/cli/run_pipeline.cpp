@@ -22,6 +22,7 @@
 #include "src/core/error.h"
 #include "src/core/log.h"
 #include "src/core/model_loader.h"
+#include "src/core/text_input.h"
 
 namespace orosim::cli {
 
@@ -70,13 +71,6 @@ void mergeChecked(json& base, const nlohmann::json& over, const std::string& pat
     if (!sameType) throw InputError(path + ": config key '" + where + "': expected a value like " + b.dump() + ", got " + v.dump());
     b = v;
   }
-}
-
-std::string numberText(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
 }
 
 // The digests of every regular file under `dir` (relative paths, sorted), one line each.
@@ -157,16 +151,6 @@ class Stages {
   int count_ = 0;
 };
 
-// A stage directory written by a command that does not stage its own output: the command
-// writes NAME.partial, which is renamed to NAME when it returns.
-void intoPartial(const fs::path& d, const std::function<void(const fs::path&)>& body) {
-  const fs::path partial = d.string() + ".partial";
-  fs::remove_all(partial);
-  body(partial);
-  fs::remove_all(d);
-  fs::rename(partial, d);
-}
-
 void removeStale(const fs::path& d) {
   // Only our own stage directories are here; a stale one goes before the stage is redone.
   fs::remove_all(d);
@@ -187,7 +171,7 @@ void validateRunConfig(const json& c, const std::string& path) {
   auto positive = [&](const char* sec, const char* key, bool zeroOk) {
     const double v = c.at(sec).at(key).get<double>();
     if (!std::isfinite(v) || v < 0 || (!zeroOk && v == 0))
-      throw InputError(where + ": config key '" + sec + "." + key + "': " + numberText(v) + " (expected a number " +
+      throw InputError(where + ": config key '" + sec + "." + key + "': " + core::describeNumber(v) + " (expected a number " +
                        (zeroOk ? ">= 0" : "> 0") + ")");
   };
   oneOf("motion", "source", {"fields", "tagged"});
@@ -379,7 +363,10 @@ int runPipeline(const RunJob& job) {
   // and the measured (segmented) area functions.
   const json& ca = cfg["acoustics"];
   st.run("acoustics", "acoustics " + version + "\n" + ca.dump() + "\n" + st.key("inverse") + "\n" + airwayDigest, [&](const fs::path& dir) {
-    intoPartial(dir, [&](const fs::path& tmp) {
+    // runAcoustics writes into a directory it does not stage itself: DIR.partial, renamed when whole.
+    core::StagedDirectory staged(dir.string(), "formants.csv", "run");
+    const fs::path tmp(staged.path());
+    {
       AcousticsJob a;
       a.run = st.path("inverse").string();
       a.out = tmp.string();
@@ -392,7 +379,8 @@ int runPipeline(const RunJob& job) {
       runAcoustics(a);
       writeFormantsPerFrame(tmp.string(), (st.path("inverse") / "area_function.csv").string(), d.airwayAreaFunction, d.times,
                             a.areaFloor);
-    });
+    }
+    staged.commit();
   });
   // 6. Results and report (always rebuilt: cheap, and it records this run's stage table).
   RunResultsInput ri;

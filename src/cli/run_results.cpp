@@ -221,7 +221,8 @@ nlohmann::ordered_json buildRunResults(const RunResultsInput& in) {
   const double threshold = in.config.at("report").at("active_threshold").get<double>();
   json perPh = json::array();
   for (const auto& [tf, ph] : keys) {
-    const std::vector<double> a(ta.rows[nearestRow(ta, d.times[tf - 1])].begin() + 1, ta.rows[nearestRow(ta, d.times[tf - 1])].end());
+    const std::vector<double>& row = ta.rows[nearestRow(ta, d.times[tf - 1])];
+    const std::vector<double> a(row.begin() + 1, row.end());
     json active = json::array();
     for (std::size_t e = 0; e < a.size(); ++e)
       if (a[e] >= threshold) active.push_back(exciters[e]);

@@ -10,20 +10,65 @@
 
 namespace orosim::inverse {
 
+const char* targetInterpolationName(TargetInterpolation kind) {
+  return kind == TargetInterpolation::Linear ? "linear" : "cubic";
+}
+
+TargetInterpolation parseTargetInterpolation(const std::string& name, const std::string& where) {
+  if (name == "linear") return TargetInterpolation::Linear;
+  if (name == "cubic") return TargetInterpolation::Cubic;
+  throw InputError(where + ": target interpolation '" + name + "' (expected linear or cubic)");
+}
+
+namespace {
+
+// Bessel tangent of target k at sample i: the slope there of the parabola through samples
+// i-1, i, i+1 (at the ends, through the first or last three).
+Vec3 besselTangent(const Trajectories& tr, std::size_t k, std::size_t i) {
+  const std::size_t n = tr.times.size();
+  if (n == 2) return (tr.positions[1].at(k) - tr.positions[0].at(k)) / (tr.times[1] - tr.times[0]);
+  const std::size_t c = std::clamp<std::size_t>(i, 1, n - 2);  // the parabola's middle sample
+  const double h0 = tr.times[c] - tr.times[c - 1], h1 = tr.times[c + 1] - tr.times[c];
+  const Vec3 d0 = (tr.positions[c].at(k) - tr.positions[c - 1].at(k)) / h0;
+  const Vec3 d1 = (tr.positions[c + 1].at(k) - tr.positions[c].at(k)) / h1;
+  const Vec3 mid = (h1 * d0 + h0 * d1) / (h0 + h1);  // slope at the middle sample
+  const Vec3 curv = 2 * (d1 - d0) / (h0 + h1);        // the parabola's second derivative
+  return mid + curv * (tr.times[i] - tr.times[c]);
+}
+
+// The segment [times[i], times[i+1]] containing t (t inside the span) and its parameter.
+std::size_t segmentOf(const Trajectories& tr, double t) {
+  const std::size_t i = std::upper_bound(tr.times.begin(), tr.times.end(), t) - tr.times.begin();
+  return std::clamp<std::size_t>(i, 1, tr.times.size() - 1) - 1;
+}
+
+}  // namespace
+
 Vec3 Trajectories::position(std::size_t k, double t) const {
   if (times.empty()) throw InputError("trajectories: no samples");
   if (t <= times.front()) return positions.front().at(k);
   if (t >= times.back()) return positions.back().at(k);
-  const std::size_t i = std::upper_bound(times.begin(), times.end(), t) - times.begin();
-  const double w = (t - times[i - 1]) / (times[i] - times[i - 1]);
-  return (1 - w) * positions[i - 1].at(k) + w * positions[i].at(k);
+  const std::size_t i = segmentOf(*this, t);
+  const double h = times[i + 1] - times[i], s = (t - times[i]) / h;
+  const Vec3 &p0 = positions[i].at(k), &p1 = positions[i + 1].at(k);
+  if (interpolation == TargetInterpolation::Linear) return (1 - s) * p0 + s * p1;
+  const double s2 = s * s, s3 = s2 * s;
+  return (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * besselTangent(*this, k, i) + (-2 * s3 + 3 * s2) * p1 +
+         (s3 - s2) * h * besselTangent(*this, k, i + 1);
 }
 
 Vec3 Trajectories::velocity(std::size_t k, double t) const {
   if (times.size() < 2) return Vec3::Zero();
-  std::size_t i = std::upper_bound(times.begin(), times.end(), t) - times.begin();
-  i = std::clamp<std::size_t>(i, 1, times.size() - 1);
-  return (positions[i].at(k) - positions[i - 1].at(k)) / (times[i] - times[i - 1]);
+  if (interpolation == TargetInterpolation::Linear) {
+    const std::size_t i = segmentOf(*this, t);
+    return (positions[i + 1].at(k) - positions[i].at(k)) / (times[i + 1] - times[i]);
+  }
+  if (t < times.front() || t > times.back()) return Vec3::Zero();
+  const std::size_t i = segmentOf(*this, t);
+  const double h = times[i + 1] - times[i], s = (t - times[i]) / h, s2 = s * s;
+  const Vec3 &p0 = positions[i].at(k), &p1 = positions[i + 1].at(k);
+  return (6 * s2 - 6 * s) / h * (p0 - p1) + (3 * s2 - 4 * s + 1) * besselTangent(*this, k, i) +
+         (3 * s2 - 2 * s) * besselTangent(*this, k, i + 1);
 }
 
 struct InverseController::Solvers {
@@ -116,7 +161,9 @@ ControllerStep InverseController::step(double h) {
   const std::vector<Vec3> x0 = targetPositions();
   Eigen::VectorXd vstar(3 * nt), w(3 * nt);
   for (int k = 0; k < nt; ++k) {
-    const Vec3 v = traj_.velocity(k, t0 + 0.5 * h) + (traj_.position(k, t0) - x0[k]) / s_.chaseTime;
+    // The target's own motion over the step (the secant of its interpolant: exact for any
+    // interpolation, where a mid-step derivative is off by O(h^3)), plus the chase term.
+    const Vec3 v = (traj_.position(k, t1) - traj_.position(k, t0)) / h + (traj_.position(k, t0) - x0[k]) / s_.chaseTime;
     vstar.segment<3>(3 * k) = v;
     w.segment<3>(3 * k).setConstant(targets_[k].weight);
   }
@@ -155,24 +202,49 @@ ControllerStep InverseController::step(double h) {
   if (!s_.exciterWeights.empty())
     qp.activationWeights = Eigen::Map<const Eigen::VectorXd>(s_.exciterWeights.data(), ne);
   const Eigen::VectorXd ap = Eigen::Map<const Eigen::VectorXd>(aPrev_.data(), ne);
+  // The step's true objective at activations `act` with the forward step's target
+  // velocities v: the QP's f with v(act) in place of its linear prediction. The tracking
+  // term is normalised once per step (by the first response), so that the values of
+  // different iterates compare.
+  double trackingScale = 0;
+  auto merit = [&](const std::vector<double>& act, const Eigen::VectorXd& v) {
+    const Eigen::VectorXd av = Eigen::Map<const Eigen::VectorXd>(act.data(), ne);
+    double reg = 0;
+    for (int i = 0; i < ne; ++i) reg += (qp.activationWeights.size() ? qp.activationWeights[i] : 1.0) * av[i] * av[i];
+    const double rate = qp.wd > 0 ? qp.wd / (h * h) * (av - ap).squaredNorm() : 0.0;
+    return 0.5 * (qp.wm * trackingScale * w.cwiseProduct(vstar - v).squaredNorm() + qp.wa * reg + rate);
+  };
   Eigen::MatrixXd A, J;
-  for (int it = 0;; ++it) {
-    if (it > 0) m_.restore(start);
-    a = forward(a, safe);
-    safe = a;
-    ++out.iterations;
-    if (it + 1 >= s_.maxIterations) break;
-    // Linear model of the target velocities around a: v(a') = v(a) + A (a' - a). With
-    // reuseResponse, later iterations keep the first A (a chord iteration) and take only
-    // v(a) from the forward step just made.
-    auto t = Clock::now();
+  // The first forward step, from the previous step's activations.
+  a = forward(a, safe);
+  safe = a;
+  ++out.iterations;
+  auto t = Clock::now();
+  J = targetJacobian();
+  Eigen::VectorXd va = targetVelocities(J);
+  out.linearisationSeconds += since(t);
+  // Iterate QP and forward step. Each new iterate must lower the true objective; a QP answer
+  // that does not (its linear prediction missed the nonlinear step) is halved towards the
+  // best iterate up to `lineSearchSteps` times, and when none helps the best iterate stays.
+  // The model always ends in the state of the best iterate stepped.
+  std::vector<double> bestA = a;
+  double best = std::numeric_limits<double>::infinity();
+  bool stateIsBest = true;
+  model::CoupledModel::Snapshot bestState;
+  for (int it = 0; it + 1 < s_.maxIterations; ++it) {
+    // Linear model of the target velocities around the current (best) iterate:
+    // v(a') = v(a) + A (a' - a). With reuseResponse, later iterations keep the first A (a
+    // chord iteration) and take only v(a) from the forward step just made.
+    t = Clock::now();
     if (it == 0 || !s_.reuseResponse) {
-      J = targetJacobian();
       A = J * m_.excitationResponse();
       ++out.linearisations;
     }
-    const Eigen::VectorXd va = targetVelocities(J);
     out.linearisationSeconds += since(t);
+    if (it == 0) {
+      trackingScale = trackingNormalisationFactor(A, w);
+      best = merit(a, va);
+    }
     t = Clock::now();
     const Eigen::VectorXd a0 = Eigen::Map<const Eigen::VectorXd>(a.data(), ne);
     const Eigen::VectorXd b = vstar - va + A * a0;
@@ -184,13 +256,35 @@ ControllerStep InverseController::step(double h) {
         std::max(out.qpRelativeKkt, sol.result.kktResidual / std::max(sol.gradientAtZero, std::numeric_limits<double>::min()));
     const Eigen::VectorXd& an = sol.result.a;
     const double change = (an - a0).lpNorm<Eigen::Infinity>();
-    std::vector<double> next(an.data(), an.data() + ne);
-    for (double& v : next) v = std::clamp(v, 0.0, 1.0);  // round-off of the bounds only
     // Settled: keep the forward step just taken with a (what is reported is what was
     // applied; the QP's next answer differs from it by at most the tolerance).
     if (change <= s_.tolerance) break;
-    a = next;
+    std::vector<double> trial(an.data(), an.data() + ne);
+    for (double& v : trial) v = std::clamp(v, 0.0, 1.0);  // round-off of the bounds only
+    bool accepted = false;
+    for (int ls = 0; ls <= s_.lineSearchSteps; ++ls) {
+      if (stateIsBest) bestState = m_.snapshot();
+      m_.restore(start);
+      trial = forward(trial, safe);
+      ++out.iterations;
+      t = Clock::now();
+      const Eigen::MatrixXd Jt = targetJacobian();
+      const Eigen::VectorXd vt = targetVelocities(Jt);
+      out.linearisationSeconds += since(t);
+      const double mt = merit(trial, vt);
+      if (std::isfinite(mt) && mt < best) {
+        best = mt, a = bestA = trial, J = Jt, va = vt, safe = trial;
+        stateIsBest = accepted = true;
+        break;
+      }
+      stateIsBest = false;
+      ++out.rejected;
+      for (int i = 0; i < ne; ++i) trial[i] = 0.5 * (trial[i] + bestA[i]);
+    }
+    if (!accepted) break;
   }
+  if (!stateIsBest) m_.restore(bestState);
+  a = bestA;
   aPrev_ = a;
   ++steps_;
   out.time = m_.time();

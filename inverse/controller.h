@@ -28,12 +28,28 @@ struct Target {
   double weight = 1;
 };
 
-// Target positions over time (m), one row per time, one column per target; linear in time.
+// How the controller reads target positions between samples.
+//  - Linear: the chord between samples (velocity: the segment's slope, discontinuous at the
+//    samples).
+//  - Cubic (default): piecewise cubic Hermite through the samples with Bessel tangents (the
+//    slope at a sample is that of the parabola through it and its two neighbours; one-sided
+//    parabola at the ends). C1, local (four samples per segment, so one noisy sample moves
+//    only its two neighbouring segments) and exact for quadratics. With tagged-MRI frames
+//    every 30-40 ms, the chord of a 0.15 s gesture is off the path by up to a millimetre
+//    between frames; this is what the controller otherwise chases.
+enum class TargetInterpolation { Linear, Cubic };
+const char* targetInterpolationName(TargetInterpolation kind);
+// "linear" or "cubic"; InputError naming `where` otherwise.
+TargetInterpolation parseTargetInterpolation(const std::string& name, const std::string& where);
+
+// Target positions over time (m), one row per time, one column per target. Outside the
+// sampled span the position is held (velocity zero).
 struct Trajectories {
   std::vector<double> times;
   std::vector<std::vector<Vec3>> positions;  // [time][target]
+  TargetInterpolation interpolation = TargetInterpolation::Cubic;
   Vec3 position(std::size_t target, double t) const;
-  Vec3 velocity(std::size_t target, double t) const;  // slope of the segment containing t
+  Vec3 velocity(std::size_t target, double t) const;
 };
 
 enum class QpSolver { Ipopt, BoxQp };
@@ -53,6 +69,10 @@ struct ControllerSettings {
   // activation change halved, up to `maxBacktracks` times.
   double trustRadius = 0.25;
   int maxBacktracks = 4;
+  // A QP answer whose forward step raises the step's true objective (the QP's f with the
+  // stepped velocities) is halved towards the best iterate this many times before the
+  // iteration stops at the best one.
+  int lineSearchSteps = 2;
   // Per-exciter factors on wa (one per exciter, in the model's exciter order; empty: all 1).
   std::vector<double> exciterWeights;
   // true: later iterations of a step reuse the step's first linearisation (H and the
@@ -73,6 +93,7 @@ struct ControllerStep {
   double forwardSeconds = 0, linearisationSeconds = 0, qpSeconds = 0;
   int factorizations = 0;
   int backtracks = 0;  // forward steps retried with a smaller activation change
+  int rejected = 0;    // forward steps whose activations raised the true objective (line search)
   int linearisations = 0;  // H evaluations this step
   // The QPs of this step: how many, and the worst first-order optimality of their answers,
   // the projected gradient (qpKktResidual) relative to the gradient at a = 0 (||c||_inf).

@@ -154,6 +154,10 @@ Command addInverseCommand(CLI::App& app) {
                   "rate: wd/2 ||(a - a_prev)/h||^2 (wd in s^2); artisynth: wd/(2h) ||a - a_prev||^2 (wd in s, as ArtiSynth's "
                   "DampingTerm), i.e. rate with wd * h")
       ->check(CLI::IsMember({"rate", "artisynth"}));
+  sub->add_option("--interpolation", o->interpolation,
+                  "Targets between their samples: cubic (C1 Hermite, Bessel tangents) or linear (the chord)")
+      ->check(CLI::IsMember({"cubic", "linear"}))
+      ->capture_default_str();
   sub->add_option("--exciter-weight", o->exciterWeights,
                   "NAME=R: exciter NAME's activation weight is R * wa (repeatable; default R = 1)");
   sub->add_option("--key-frames", o->keyFrames, "Time frames (rows of the targets, 1 = first) for the error tables, e.g. 8,10,14,23");
@@ -241,6 +245,7 @@ int runInverse(const InverseJob& job) {
       throw InputError(o->targets + ": key frame " + k.label + " (t = " + core::formatDouble(k.time) +
                        " s) is outside the simulated time " + core::formatDouble(t0) + " .. " +
                        core::formatDouble(t0 + steps * o->step) + " s");
+  tf.trajectories.interpolation = inverse::parseTargetInterpolation(o->interpolation, "--interpolation");
   inverse::InverseController c(m, std::move(tf.targets), tf.trajectories, cs);
 
   // What the run depends on: a checkpoint is used only by a run with the same.
@@ -249,7 +254,7 @@ int runInverse(const InverseJob& job) {
      << " steps " << steps << " qp " << o->qp << " weights " << core::formatDouble(cs.trackingWeight) << ","
      << core::formatDouble(cs.activationWeight) << "," << core::formatDouble(cs.dampingWeight) << " iterations " << cs.maxIterations
      << " tolerance " << core::formatDouble(cs.tolerance) << " gravity " << o->gravity << " contact " << o->contact
-     << " every " << o->every;
+     << " every " << o->every << " interpolation " << o->interpolation;
   for (double r : cs.exciterWeights) fp << " " << core::formatDouble(r);
   const std::string fingerprint = fp.str();
   const fs::path work = o->out + ".checkpoint";  // checkpoint and VTU frames of the run in progress
@@ -455,6 +460,7 @@ int runInverse(const InverseJob& job) {
                            {"steps", steps},
                            {"step_s", o->step},
                            {"qp", o->qp},
+                           {"interpolation", o->interpolation},
                            {"weights", {{"wm", cs.trackingWeight},
                                         {"wa", cs.activationWeight},
                                         {"wd_s2", cs.dampingWeight},

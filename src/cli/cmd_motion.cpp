@@ -50,7 +50,7 @@ int runMotion(const MotionJob& job) {
   if (o->left) mo.points.side = motion::TongueSide::Left;
   mo.averagingRadiusMm = o->radius;
   mo.keyFramesOnly = o->keyFrames;
-  if (o->interpolation == "cubic") mo.interpolation = motion::TemporalInterpolation::NotAKnotCubic;
+  if (o->interpolation == "cubic") mo.interpolation = core::TemporalInterpolation::NotAKnotCubic;
   else if (o->interpolation != "linear") throw InputError("motion: --interpolation '" + o->interpolation + "' (expected linear or cubic)");
   motion::DatasetMotion m;
   motion::TaggedMotionReport tr;

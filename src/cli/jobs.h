@@ -11,7 +11,8 @@
 namespace orosim::cli {
 
 struct InverseJob {
-  std::string model, targets, out, qp = "ipopt", gravity = "upright", weights, keyFrames, keyTimes, dampingForm = "rate";
+  std::string model, targets, out, qp = "ipopt", gravity = "upright", weights, keyFrames, keyTimes, dampingForm = "rate",
+              interpolation = "cubic";
   double step = 0.01, duration = 0, wm = -1, wa = -1, wd = -1, tolerance = -1;
   int every = 1, checkpointEvery = 10, stopAfter = 0, maxIterations = 0;
   bool resume = false, contact = false;

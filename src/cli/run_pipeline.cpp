@@ -40,7 +40,7 @@ nlohmann::ordered_json defaultRunConfig() {
   c["inverse"] = {{"step_s", 0.01},           {"qp", "ipopt"},         {"weights", w.str()},
                   {"damping_form", "rate"},   {"max_iterations", cs.maxIterations}, {"tolerance", cs.tolerance},
                   {"contact", false},         {"gravity", "off"},      {"vtu_every", 1},
-                  {"checkpoint_every", 10},   {"stop_after", 0}};
+                  {"checkpoint_every", 10},   {"stop_after", 0},       {"interpolation", "cubic"}};
   c["acoustics"] = {{"subglottal_pressure_pa", 800.0}, {"tension", acoustics::GlottisParams{}.tension},
                     {"f0_hz", 0.0},                    {"area_floor_mm2", 1.0},
                     {"duration_s", 0.0},               {"formants_compared", 2}};
@@ -178,6 +178,7 @@ void validateRunConfig(const json& c, const std::string& path) {
   oneOf("motion", "interpolation", {"linear", "cubic"});
   oneOf("inverse", "qp", {"ipopt", "boxqp"});
   oneOf("inverse", "damping_form", {"rate", "artisynth"});
+  oneOf("inverse", "interpolation", {"cubic", "linear"});
   oneOf("inverse", "gravity", {"upright", "supine", "off"});
   positive("register", "surface_tolerance_mm", true);
   positive("motion", "points", false);
@@ -342,6 +343,7 @@ int runPipeline(const RunJob& job) {
            iv.qp = ci["qp"].get<std::string>();
            iv.weights = ci["weights"].get<std::string>();
            iv.dampingForm = ci["damping_form"].get<std::string>();
+           iv.interpolation = ci["interpolation"].get<std::string>();
            iv.maxIterations = ci["max_iterations"].get<int>();
            iv.tolerance = ci["tolerance"].get<double>();
            iv.contact = ci["contact"].get<bool>();

@@ -8,7 +8,7 @@
 // is the least-squares fit (rigid_fit.h) taking the jaw points at TF1 to their positions at
 // TF n; a marker m moves to R_n m + t_n. Temporal regularisation (optional): only the key
 // TFs are kept as measured and the others interpolated in time between them
-// (temporal_interpolation.h).
+// (src/core/temporal_interpolation.h).
 #pragma once
 #include <string>
 #include <vector>
@@ -17,9 +17,13 @@
 #include "src/motion/control_points.h"
 #include "src/motion/rigid_fit.h"
 #include "src/motion/spatial_average.h"
-#include "src/motion/temporal_interpolation.h"
+#include "src/core/temporal_interpolation.h"
 
 namespace orosim::motion {
+
+// The interpolation between key TFs lives in core (the inverse controller uses it too).
+using core::TemporalInterpolation;
+using core::interpolateTrajectory;
 
 struct Trajectories {
   std::vector<std::string> names;

@@ -1,4 +1,4 @@
-#include "src/motion/temporal_interpolation.h"
+#include "src/core/temporal_interpolation.h"
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -6,7 +6,7 @@
 
 #include "src/core/error.h"
 
-namespace orosim::motion {
+namespace orosim::core {
 
 const char* temporalInterpolationName(TemporalInterpolation kind) {
   switch (kind) {
@@ -107,4 +107,4 @@ std::vector<Vec3> interpolateTrajectory(const std::vector<double>& keyTimes, con
   return out;
 }
 
-}  // namespace orosim::motion
+}  // namespace orosim::core

@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "src/core/error.h"
-#include "src/motion/temporal_interpolation.h"
+#include "src/core/temporal_interpolation.h"
 
-namespace orosim::motion {
+namespace orosim::core {
 namespace {
 
 const std::vector<double> kKeys = {0.0, 0.07, 0.18, 0.25, 0.41, 0.5};  // s, uneven like key TFs
@@ -81,4 +81,4 @@ TEST(TemporalInterpolation, TrajectoriesAndBadInput) {
 }
 
 }  // namespace
-}  // namespace orosim::motion
+}  // namespace orosim::core

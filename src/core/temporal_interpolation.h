@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "src/motion/displacement_field.h"
+#include "src/core/mesh.h"
 
-namespace orosim::motion {
+namespace orosim::core {
 
 enum class TemporalInterpolation { Linear, NaturalCubic, NotAKnotCubic };
 
@@ -40,4 +40,4 @@ class KeyFrameInterpolant {
 std::vector<Vec3> interpolateTrajectory(const std::vector<double>& keyTimes, const std::vector<Vec3>& keyPositions,
                                         const std::vector<double>& queryTimes, TemporalInterpolation kind);
 
-}  // namespace orosim::motion
+}  // namespace orosim::core

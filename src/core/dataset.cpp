@@ -113,10 +113,13 @@ SpeakerDataset readDataset(const std::string& dir) {
   if (motion.contains("mask")) d.motionMask = fileIn(dir, motion["mask"], m, "motion.mask");
   if (motion.contains("noise_mm")) d.motionNoise = motion["noise_mm"].get<double>();
   if (j.contains("cine")) {
-    d.cineVolumes = fileList(dir, member(j["cine"], "volumes", m, "cine"), m, "cine.volumes");
-    if (static_cast<int>(d.cineVolumes.size()) != d.numFrames())
-      fail(m, "cine.volumes", "lists " + std::to_string(d.cineVolumes.size()) + " volumes but the dataset has " +
-                                  std::to_string(d.numFrames()) + " TFs");
+    // The acquired (sparse) volumes, the isotropic super-resolution ones, or both.
+    if (j["cine"].contains("volumes") || !j["cine"].contains("isotropic")) {
+      d.cineVolumes = fileList(dir, member(j["cine"], "volumes", m, "cine"), m, "cine.volumes");
+      if (static_cast<int>(d.cineVolumes.size()) != d.numFrames())
+        fail(m, "cine.volumes", "lists " + std::to_string(d.cineVolumes.size()) + " volumes but the dataset has " +
+                                    std::to_string(d.numFrames()) + " TFs");
+    }
     if (j["cine"].contains("isotropic")) {
       d.cineIsotropic = fileList(dir, j["cine"]["isotropic"], m, "cine.isotropic");
       if (static_cast<int>(d.cineIsotropic.size()) != d.numFrames())

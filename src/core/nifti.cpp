@@ -297,8 +297,11 @@ void putF(std::string& s, int off, double v) {
 
 }  // namespace
 
-std::string formatNifti(const Image& img, NiftiDatatype type) {
+std::string formatNifti(const Image& img, NiftiDatatype type, double step) {
   validateImage(img, "image to write");
+  const bool quantised = type == NiftiDatatype::Int16 && step != 1.0;
+  if (type == NiftiDatatype::Int16 && !(std::isfinite(step) && step > 0))
+    throw InputError("image to write: the int16 step (scl_slope) must be a positive number, got " + describeNumber(step));
   for (int k = 0; k < 3; ++k)
     if (img.dims[k] > 32767) throw InputError("image to write: dimension " + std::to_string(k) + " exceeds 32767");
   if (img.ncomp > 32767) throw InputError("image to write: too many components");
@@ -333,7 +336,7 @@ std::string formatNifti(const Image& img, NiftiDatatype type) {
   putF(s, 76, qfac);
   for (int i = 0; i < 3; ++i) putF(s, 80 + 4 * i, len[i]);
   putF(s, 108, kVoxOffset);
-  putF(s, 112, 1.0);
+  putF(s, 112, quantised ? step : 1.0);
   putF(s, 116, 0.0);
   s[123] = 2 | 8;  // mm, seconds
   std::strncpy(&s[148], img.description.c_str(), 79);
@@ -370,6 +373,13 @@ std::string formatNifti(const Image& img, NiftiDatatype type) {
     const float x = img.data[v];
     if (type == NiftiDatatype::Float32) {
       std::memcpy(&s[base + 4 * v], &x, 4);
+    } else if (quantised) {
+      const double q = std::nearbyint(double(x) / step);
+      if (q < -32768.0 || q > 32767.0)
+        throw InputError("image to write: voxel value " + describeNumber(x) + " (index " + std::to_string(v) + ") / step " +
+                         describeNumber(step) + " is outside [-32768, 32767]; int16 cannot hold it");
+      const std::int16_t i = static_cast<std::int16_t>(q);
+      std::memcpy(&s[base + 2 * v], &i, 2);
     } else {
       if (x != std::floor(x) || x < -32768.0f || x > 32767.0f)
         throw InputError("image to write: voxel value " + describeNumber(x) + " (index " + std::to_string(v) +
@@ -381,8 +391,8 @@ std::string formatNifti(const Image& img, NiftiDatatype type) {
   return s;
 }
 
-void writeNifti(const std::string& path, const Image& img, NiftiDatatype type) {
-  const std::string bytes = formatNifti(img, type);
+void writeNifti(const std::string& path, const Image& img, NiftiDatatype type, double step) {
+  const std::string bytes = formatNifti(img, type, step);
   const bool gz = path.size() > 3 && lowerAscii(path.substr(path.size() - 3)) == ".gz";
   if (!gz) {
     writeFileAtomic(path, bytes);

@@ -49,10 +49,13 @@ Image readNifti(const std::string& path);  // .nii or .nii.gz (gzread reads both
 // a size mismatch between dims/ncomp and data.
 void validateImage(const Image& image, const std::string& what);
 
-// Bytes of a .nii file (uncompressed). Int16 requires integral values in [-32768, 32767]
-// (never clamped: InputError otherwise). Throws for non-finite data or geometry.
-std::string formatNifti(const Image& image, NiftiDatatype type = NiftiDatatype::Float32);
+// Bytes of a .nii file (uncompressed). Int16 with `step` 1 requires integral values in
+// [-32768, 32767]; with another step (> 0) the stored integers are round(value / step) and
+// scl_slope = step, so a reader gets the value back to within step / 2 (a displacement
+// field in mm at step 0.01 keeps 0.005 mm). Out-of-range values are never clamped
+// (InputError). Float32 ignores `step`. Throws for non-finite data or geometry.
+std::string formatNifti(const Image& image, NiftiDatatype type = NiftiDatatype::Float32, double step = 1.0);
 // Atomic; gzip-compressed when the path ends in ".gz".
-void writeNifti(const std::string& path, const Image& image, NiftiDatatype type = NiftiDatatype::Float32);
+void writeNifti(const std::string& path, const Image& image, NiftiDatatype type = NiftiDatatype::Float32, double step = 1.0);
 
 }  // namespace orosim::core

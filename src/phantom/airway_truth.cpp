@@ -204,7 +204,8 @@ double AirwayTruthBuilder::narrowingFactor(double s, double level) const {
   return f;
 }
 
-core::TriMesh AirwayTruthBuilder::surface(const std::vector<Vec3>& nodes, double level) const {
+core::TriMesh AirwayTruthBuilder::surface(const std::vector<Vec3>& nodes, double level, double spacing) const {
+  const double grid = spacing > 0 ? spacing : o_.spacing;
   if (nodes.size() != restNodes_.size()) throw InputError("airway truth: " + std::to_string(nodes.size()) + " tongue nodes, expected " + std::to_string(restNodes_.size()));
   core::VolumeMesh m = tongue_;
   m.nodes = nodes;
@@ -236,9 +237,9 @@ core::TriMesh AirwayTruthBuilder::surface(const std::vector<Vec3>& nodes, double
     // The fixed walls bound the air wherever the tongue goes: the rest tube on the side away
     // from the tongue, the tube's width on the tongue's side.
     const double wall = wallAt(L);
-    if (wall > 2 * o_.spacing) return k * wall;
+    if (wall > 2 * grid) return k * wall;
     const double e1 = envelopeAt(L);
-    if (e1 > umax + 2 * o_.spacing) return k * (e1 - umax);  // beyond the reach of any displacement
+    if (e1 > umax + 2 * grid) return k * (e1 - umax);  // beyond the reach of any displacement
     // The tongue at this TF: its signed distance, and the motion of its nearest surface point
     // carried into the air with a linear fall-off over `motionReach`, pulled back to rest.
     const core::TriangleTree::Hit h = tree.nearest(x1);
@@ -262,11 +263,11 @@ core::TriMesh AirwayTruthBuilder::surface(const std::vector<Vec3>& nodes, double
   };
   Eigen::AlignedBox3d box;
   for (std::size_t i = 0; i < c_.size(); ++i) {
-    const double r = std::max(h_[i], w_[i]) + umax + 2 * o_.spacing;
+    const double r = std::max(h_[i], w_[i]) + umax + 2 * grid;
     box.extend(c_[i] - Vec3::Constant(r));
     box.extend(c_[i] + Vec3::Constant(r));
   }
-  return core::meshImplicit(f, box.min(), box.max(), o_.spacing);
+  return core::meshImplicit(f, box.min(), box.max(), grid);
 }
 
 airway::SegmentedAreaFunction areaFunctionOfMm(const core::TriMesh& surfaceMm, int planes) {
@@ -339,7 +340,9 @@ nlohmann::json writeAirwayTruth(const AirwayTruthRun& r, const core::StagedDirec
     core::writeSurface(segPath, noisy, w);
     d.airwaySurfaces.push_back(segPath);
     if (tf == 1) {
-      core::writeSurface(out.file("surfaces/airway.ply"), noisy, w);
+      const core::TriMesh segmented =
+          r.segmentationSpacing > 0 ? noisySurface(builder.surface(r.frames[0], level[0], r.segmentationSpacing), r.surfaceNoise, rng) : noisy;
+      core::writeSurface(out.file("surfaces/airway.ply"), segmented, w);
       d.surfaces["airway"] = out.file("surfaces/airway.ply");
     }
     clean.push_back(areaFunctionOfMm(s, opt.planes));

@@ -70,7 +70,8 @@ class AirwayTruthBuilder {
                      const AirwayTruthOptions& options);
   // The closed, outward air surface (mm) with the tongue at `nodes` (mm) and the narrowing at
   // `level` (0 none, 1 full).
-  core::TriMesh surface(const std::vector<core::Vec3>& nodes, double level) const;
+  // Marched at `spacing` mm (0: the options' grid).
+  core::TriMesh surface(const std::vector<core::Vec3>& nodes, double level, double spacing = 0) const;
   // The rest tube's implicit value (mm, < 0 inside), no tongue, no narrowing.
   double envelope(const core::Vec3& x) const;
   // Area factor of the narrowing at rest-centreline arc length s (mm) and level.
@@ -132,6 +133,10 @@ struct AirwayTruthRun {
   double surfaceNoise = 0.2;                        // mm
   unsigned seed = 1;
   AirwayTruthOptions options = {};
+  // > 0: the dataset's TF1 segmentation (surfaces/airway.ply) is marched on this coarser grid
+  // (a compact dataset: the cine's 1.875 mm voxels instead of the truth's 1 mm, a quarter of
+  // the bytes). The area functions always come from the truth grid.
+  double segmentationSpacing = 0;
 };
 nlohmann::json writeAirwayTruth(const AirwayTruthRun& run, const core::StagedDirectory& out, core::SpeakerDataset& d);
 

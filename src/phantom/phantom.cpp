@@ -272,12 +272,14 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
           for (int c = 0; c < 3; ++c) u.at(i, j, k, c) = static_cast<float>(disp[c] + (o.motionNoise > 0 ? noise(rng) : 0.0));
         }
     const std::string path = out.file("motion/" + tfName("T", tf, ".nii.gz"));
-    core::writeNifti(path, u);
+    core::writeNifti(path, u, core::NiftiDatatype::Int16, kFieldStepMm);
     d.motionFields.push_back(path);
   }
 
-  // Cine volumes: tongue against background with partial-volume edges and Rician noise.
-  if (o.cine) {
+  // Cine volumes: tongue against background with partial-volume edges and Rician noise. A
+  // compact dataset keeps only the isotropic super-resolution volumes (what the tagged
+  // pipeline reads) when there are any.
+  if (o.cine && !(o.compact && o.cineIsotropic)) {
     fs::create_directories(out.file("cine"));
     Eigen::AlignedBox3d cbox = core::boundingBox(frames[0]);
     for (const auto& f : frames) cbox.extend(core::boundingBox(f));
@@ -297,7 +299,9 @@ PhantomReport makePhantom(const PhantomOptions& o, const std::string& dir) {
   writeSpeakerExtras(o, mesh, frames, taggedFrames, taggedTimes, tfTagged, mandible, toMm(t.surfaces.at("mandible")), out, d, rep);
 
   // The cine airway at every TF and its area functions (airway_truth.h), dataset and truth.
-  const nlohmann::json airwayTruth = writeAirwayTruth({t, mesh, frames, o.utterance, o.effects.airwayNarrowing, o.surfaceNoise, o.seed}, out, d);
+  AirwayTruthRun airwayRun{t, mesh, frames, o.utterance, o.effects.airwayNarrowing, o.surfaceNoise, o.seed};
+  if (o.compact) airwayRun.segmentationSpacing = o.cineIsotropicSpacing;
+  const nlohmann::json airwayTruth = writeAirwayTruth(airwayRun, out, d);
 
   // The truth.
   std::vector<core::PvdEntry> series;

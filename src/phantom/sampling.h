@@ -54,6 +54,9 @@ core::Image occupancy(const core::TriMesh& closedSurface, const core::Image& gri
 
 // The cine volumes' contrast (the phantom's): background and tissue intensities.
 constexpr double kCineBackground = 60, kCineTissue = 200;
+// The displacement fields are stored as int16 in steps of this many mm (scl_slope): 0.005 mm
+// at worst, far below the fields' noise (0.3 mm by default), and a third of float32's bytes.
+constexpr double kFieldStepMm = 0.01;
 // In place: occupancy v -> background + (tissue - background) v with Rician noise of sigma
 // (magnitude of a complex Gaussian), rounded to integers like the phantom's cine volumes.
 void cineIntensities(core::Image& image, double sigma, std::mt19937& rng);

@@ -215,7 +215,7 @@ core::TaggedSeries writeTaggedSlices(const core::VolumeMesh& mesh, const std::ve
           acc.data.assign(im.numVoxels() * nf, 0.0f);
           acc.description = slices[s].desc.name + " tags " + (t == 0 ? "u" : "v") + ", frames as components";
         }
-        for (std::size_t p = 0; p < im.numVoxels(); ++p) acc.data[f * im.numVoxels() + p] = float(std::lround(1000.0 * im.data[p]));
+        for (std::size_t p = 0; p < im.numVoxels(); ++p) acc.data[f * im.numVoxels() + p] = float(std::lround(kTaggedCounts * im.data[p]));
       }
     if (f % 8 == 0) core::logInfo() << "tagged slices: frame " << f + 1 << "/" << nf;
   }

@@ -25,6 +25,10 @@
 
 namespace orosim::phantom {
 
+// Tagged slices: int16 counts for the relaxed untagged tissue (1.0). With the default Rician
+// sigma 0.05 the noise is 10 counts RMS; the rounding (0.29 counts RMS) adds 0.04 % to it.
+constexpr double kTaggedCounts = 200;
+
 struct TaggedOptions {
   bool enabled = true;
   int subframes = 1;              // tagged frames per TF interval (must divide the truth's steps per TF)

@@ -186,6 +186,28 @@ TEST(Nifti, WriteReadRoundTripIsExact) {
   s.data[1] = 0.5f;
   EXPECT_NE(errorOf([&] { formatNifti(s, NiftiDatatype::Int16); }).find("0.5 (index 1) is not an integer in [-32768, 32767]"),
             std::string::npos);
+  // Int16 with a step: values come back within step / 2 (scl_slope), the stored integers
+  // are round(value / step), and out-of-range values are refused, not clamped.
+  Image f;
+  f.dims = {4, 1, 1};
+  f.ncomp = 3;
+  for (int v = 0; v < 12; ++v) f.data.push_back(static_cast<float>(-7.3 + 1.2345678 * v));
+  writeNifti((dir / "f.nii.gz").string(), f, NiftiDatatype::Int16, 0.01);
+  const Image fr = readNifti((dir / "f.nii.gz").string());
+  ASSERT_EQ(fr.data.size(), f.data.size());
+  EXPECT_EQ(fr.ncomp, 3);
+  double worst = 0;
+  for (std::size_t v = 0; v < f.data.size(); ++v) worst = std::max(worst, std::abs(double(fr.data[v]) - f.data[v]));
+  EXPECT_LE(worst, 0.005 + 1e-5);
+  EXPECT_GT(worst, 1e-4);  // it really was quantised
+  const std::string fb = formatNifti(f, NiftiDatatype::Int16, 0.01);
+  std::int16_t first;
+  std::memcpy(&first, fb.data() + 352, 2);
+  EXPECT_EQ(first, -730);
+  f.data[5] = 400.0f;  // 40000 steps
+  EXPECT_NE(errorOf([&] { formatNifti(f, NiftiDatatype::Int16, 0.01); }).find("(index 5) / step 0.01 is outside [-32768, 32767]"),
+            std::string::npos);
+  EXPECT_THROW(formatNifti(f, NiftiDatatype::Int16, 0.0), InputError);
   // Truncated gzip file.
   const std::string gz = readFileBytes((dir / "a.nii.gz").string());
   {

@@ -34,16 +34,31 @@ class PalateContact : public fem::ForceTerm {
   // Depth beyond which a node behind the surface is not considered in contact (a node far
   // above an open palate sheet is not "inside" it), m.
   void setMaxDepth(double d) { maxDepth_ = d; }
+  // Width of the fade beyond the sheet's rim, m.
+  void setRimFade(double b) { rimFade_ = b; }
+
+  // The penalty at one node position p behind the sheet: E = k dist^2 / 2 (dist to the
+  // closest sheet point; the side from the pseudo-normal of the face, edge or vertex it lies
+  // on), and beside the sheet's rim E = k delta^2 w(l) / 2, delta behind the rim face's
+  // plane, l beyond the rim, w = 1 - 3 s^2 + 2 s^3 with s = l / rimFade, so that the force is
+  // continuous where
+  // a node passes under the rim (a node switching between "behind" and "beside" otherwise
+  // takes or drops k x depth at once: a Newton limit cycle). push = -grad E, K = Hess E.
+  struct Penalty {
+    double depth = 0, energy = 0;  // depth: dist, or beside the rim delta sqrt(w) (the same energy)
+    fem::Vec3 push = fem::Vec3::Zero();
+    fem::Mat3 K = fem::Mat3::Zero();
+  };
+  bool penalty(const fem::Vec3& p, Penalty& out) const;
 
  private:
-  // Signed gap of a point: negative inside; the normal of the closest face.
-  bool gap(const fem::Vec3& p, double* g, fem::Vec3* n) const;
   struct Tree;
   std::unique_ptr<Tree> tree_;
   std::vector<int> nodes_;
   std::vector<std::vector<int>> diag_;  // per surface node: value indices of its 3x3 block in K
   double k_;
   double maxDepth_ = 5e-3;
+  double rimFade_ = 1e-3;
   ContactReport last_;
 };
 

@@ -84,11 +84,13 @@ TEST(ClosedLoop, NoiseFreeTruthIsTrackedWithinATenthOfAMillimetre) {
   }
 }
 
-// Disabled: fails three of its bounds. Measured (27 exciters, 16 steps): every exciter with
-// max pairwise cosine < 0.8 and a column more than 10 % off the span of the others reaches
-// r > 0.9 (GGA 0.999 ... TRANSP 0.939) except GH (0.88); near-parallel groups: GGM + VERTM
-// 0.999, the 8 jaw closers and pterygoids 0.874, PD + SH + IH 0.748. The table it prints is
-// in docs/inverse.md. Open in issue 5.
+// Disabled: fails three of its bounds. Measured (27 exciters, 16 steps, with the line
+// search): every exciter with max pairwise cosine < 0.8 and a column more than 10 % off the
+// span of the others reaches r > 0.9 (GGA ... TRANSP 0.942) except GH (0.899); near-parallel
+// groups: GGM + VERTM 0.999, the 8 jaw closers and pterygoids 0.873, PD + SH + IH 0.719
+// (their combined responses are only 19-26 % outside the other exciters' span, so most of
+// them can be traded against the others). The table it prints is in docs/inverse.md. Open
+// in issue 5.
 TEST(ClosedLoop, DISABLED_RecoveredActivationsCorrelateWithTheTruth) {
   const Truth& truth = truthAll();
   const InverseRun& r = noiseFreeRun();
@@ -358,11 +360,10 @@ TEST(ClosedLoop, TheExcitationResponseMatchesFiniteDifferencesOfForwardSteps) {
   EXPECT_LT(worst, 0.05);
 }
 
-// Disabled: the inverse with contact on fails in the second step (the FE Newton solve does
-// not converge at t = 0.013 s even with the step reduced 16x and the activations set back to
-// the last ones that stepped), while the truth with the same model and contact runs through.
-// Open in issue 5 (robustness of the contact step in the states the controller visits).
-TEST(ClosedLoop, DISABLED_WithContactTheControllerPlansAgainstThePalate) {
+// Contact inside the inverse: it failed in its second step (the FE Newton solve cycled
+// between 2 and 4 contact nodes at t = 0.013 s) until the penalty's force was made continuous
+// where nodes pass under the palate sheet's rim (src/model/contact.h).
+TEST(ClosedLoop, WithContactTheControllerPlansAgainstThePalate) {
   // The palate lowered 12 mm onto the dorsum (no gravity): a truth whose transversus presses
   // the tongue against it (contact nodes through the run), tracked by the inverse with the
   // contact inside its linearised step, and by one without contact for comparison.

@@ -248,7 +248,8 @@ TEST(CoupledModel, ExcitationResponseEqualsItsColumnByColumnDefinition) {
 }
 
 TEST(CoupledModel, PalateContactKeepsTheTongueOutWhenOnAndReportsPenetrationWhenOff) {
-  // The palate lowered 12.5 mm, about 0.35 mm into the dorsum: with contact on, the step pushes the tongue out
+  // The palate lowered 12.5 mm, its rim 0.73 mm into the dorsum (4 nodes beside it, in the
+  // penalty's fade, src/model/contact.h): with contact on, the step pushes the tongue out
   // (no node deeper than 0.1 mm after 0.1 s); with it off, the penetration stays and is
   // reported by the same measure.
   core::LoadedModel L = templateModel();

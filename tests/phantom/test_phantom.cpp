@@ -193,6 +193,15 @@ TEST(Phantom, MiniSpeakerEndToEnd) {
   }
 }
 
+// The tagged pipeline against the truth of any full (not --compact) phantom dataset, e.g.
+// preset a or b: OROSIM_TEST_PHANTOM_DIR=DIR (skipped without it: presets take 11 min to
+// make). The same E-IDEA check as the mini's, per TF; its numbers are in docs/motion.md.
+TEST(Phantom, TaggedPipelineOnAGivenFullPhantom) {
+  const char* dir = std::getenv("OROSIM_TEST_PHANTOM_DIR");
+  if (!dir) GTEST_SKIP() << "set OROSIM_TEST_PHANTOM_DIR to a full phantom dataset";
+  phantomtest::checkTaggedPipelineFieldIsAccurateAndIncompressible(dir);
+}
+
 // A small hand-made dataset for the reader's error paths.
 class BadDataset : public ::testing::Test {
  protected:

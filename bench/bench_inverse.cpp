@@ -23,6 +23,10 @@ int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 0.2;
   const double h = 0.01;
   const int steps = static_cast<int>(seconds / h + 0.5);
+  if (argc > 2 || steps < 1) {
+    std::fprintf(stderr, "usage: %s [SIMULATED_SECONDS]  (default 0.2; at least one 10 ms step)\n", argv[0]);
+    return 2;
+  }
   const core::LoadedModel L = core::loadModel(std::string(OROSIM_SOURCE_DIR) + "/data/template/model.json");
   const core::VolumeMesh& mesh = L.components.at("tongue");
   std::vector<int> nodes;

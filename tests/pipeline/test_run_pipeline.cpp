@@ -267,6 +267,7 @@ TEST(RunPipeline, ConfigIsCheckedBeforeWork) {
       {R"({"inverse": {"stepp": 1}})", "unknown config key 'inverse.stepp'"},
       {R"({"inverse": {"step_s": "fast"}})", "'inverse.step_s': expected a value like 0.01"},
       {R"({"inverse": {"gravity": "sideways"}})", "'inverse.gravity': 'sideways' (expected one of upright, supine, off)"},
+      {R"({"inverse": {"interpolation": "spline"}})", "'inverse.interpolation': 'spline' (expected one of cubic, linear)"},
       {R"({"acoustics": {"subglottal_pressure_pa": -5}})", "'acoustics.subglottal_pressure_pa'"},
       {R"({"inverse": )", "not valid JSON"},
   };

@@ -165,6 +165,9 @@ TEST(Cli, InverseTracksTargetsFromASimulation) {
   const auto j = nlohmann::json::parse(std::ifstream(dir / "inv" / "summary.json"));
   EXPECT_EQ(j["steps"].get<int>(), 5);
   EXPECT_LT(j["tracking_error_mean_mm"].get<double>(), 0.1);
+  EXPECT_EQ(j["interpolation"], "cubic");
+  EXPECT_GE(j["rejected_per_step"].get<double>(), 0.0);
+  EXPECT_LE(j["rejected_per_step"].get<double>(), 9.0);  // at most (1 + lineSearchSteps) x (maxIterations - 1)
   const orosim::core::CsvTable acts = orosim::core::readCsv((dir / "inv" / "activations.csv").string());
   EXPECT_NEAR(acts.rows.back()[acts.column("GGP")], 0.3, 0.05);
   // A target outside the tongue is an input error naming the target.

@@ -32,9 +32,12 @@ struct PalateContact::Tree {
   // vertex the angle-weighted sum; the side of a point whose closest point is on an edge or
   // a vertex is the sign of its offset along these (consistent whichever face the tree
   // returns), where the face normal of an arbitrary neighbour can flip it.
-  std::map<std::pair<int, int>, fem::Vec3> edgeNormals;
+  struct Edge {
+    int faces = 0;                            // 1 on the sheet's rim
+    fem::Vec3 normal = fem::Vec3::Zero();     // the pseudo-normal
+  };
+  std::map<std::pair<int, int>, Edge> edges;
   std::vector<fem::Vec3> vertexNormals;
-  std::map<std::pair<int, int>, int> edgeUse;  // faces per edge: 1 on the sheet's rim
   std::vector<bool> onRim;                     // per vertex
   ::orosim::model::Tree tree;
 };
@@ -56,16 +59,17 @@ PalateContact::PalateContact(const fem::FeModel& body, const core::TriMesh& pala
     T.faces.push_back({f[0], f[1], f[2]});
     for (int k = 0; k < 3; ++k) {
       const auto e = std::minmax(f[k], f[(k + 1) % 3]);
-      ++T.edgeUse[e];
-      T.edgeNormals[e] += u;
+      Tree::Edge& edge = T.edges[e];
+      ++edge.faces;
+      edge.normal += u;
       const fem::Vec3 &p = palate.vertices[f[k]], &q = palate.vertices[f[(k + 1) % 3]], &r = palate.vertices[f[(k + 2) % 3]];
       const double angle = std::acos(std::clamp((q - p).normalized().dot((r - p).normalized()), -1.0, 1.0));
       T.vertexNormals[f[k]] += angle * u;
     }
   }
   if (T.faces.empty()) throw InputError("contact: every face of the palate surface is degenerate");
-  for (const auto& [e, count] : T.edgeUse)
-    if (count == 1) T.onRim[e.first] = T.onRim[e.second] = true;
+  for (const auto& [e, edge] : T.edges)
+    if (edge.faces == 1) T.onRim[e.first] = T.onRim[e.second] = true;
   tree_->tree.insert(tree_->triangles.cbegin(), tree_->triangles.cend());
   tree_->tree.accelerate_distance_queries();
   // Surface nodes of the body: the vertices of its boundary surface, matched back to node
@@ -126,8 +130,9 @@ bool PalateContact::penalty(const fem::Vec3& p, Penalty& out) const {
   fem::Mat3 H = N * N.transpose();  // Hessian of dist^2 / 2: N N' with the closest point inside a face
   if (zero == 1) {  // on the edge opposite vertex k0
     const auto e = std::minmax(F[(k0 + 1) % 3], F[(k0 + 2) % 3]);
-    rim = T.edgeUse.at(e) == 1;
-    side = T.edgeNormals.at(e);
+    const Tree::Edge& edge = T.edges.at(e);
+    rim = edge.faces == 1;
+    side = edge.normal;
     const fem::Vec3 t = (T.vertices[e.second] - T.vertices[e.first]).normalized();
     H = fem::Mat3::Identity() - t * t.transpose();  // the closest point slides along the edge
   } else if (zero >= 2) {  // on vertex `free`

@@ -128,10 +128,12 @@ inline InverseRun runInverse(const inverse::Trajectories& traj, int steps, doubl
 }
 
 // Mean over steps and targets of the distance to the reference positions ref[step + 1].
-inline double meanError(const InverseRun& r, const inverse::Trajectories& ref) {
+// `every` > 1: only the steps that end on every every-th sample time (steps every-1,
+// 2 every-1, ...).
+inline double meanError(const InverseRun& r, const inverse::Trajectories& ref, std::size_t every = 1) {
   double s = 0;
   int n = 0;
-  for (std::size_t i = 0; i < r.positions.size(); ++i)
+  for (std::size_t i = every - 1; i < r.positions.size(); i += every)
     for (std::size_t k = 0; k < r.positions[i].size(); ++k) {
       s += (r.positions[i][k] - ref.positions[i + 1][k]).norm();
       ++n;

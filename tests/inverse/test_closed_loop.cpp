@@ -228,15 +228,6 @@ double rmsNoiseOf(const inverse::Trajectories& targets, const Truth& truth, std:
   return std::sqrt(s / n);
 }
 
-// Mean error against the truth over the steps that end on a sample time (every stride-th).
-double meanErrorAtSamples(const InverseRun& r, const inverse::Trajectories& ref, std::size_t stride) {
-  double s = 0;
-  int n = 0;
-  for (std::size_t i = stride - 1; i < r.positions.size(); i += stride)
-    for (std::size_t k = 0; k < r.positions[i].size(); ++k, ++n) s += (r.positions[i][k] - ref.positions[i + 1][k]).norm();
-  return s / n;
-}
-
 }  // namespace
 
 // The check: 0.5 mm RMS noise on targets sampled at every controller step; the error
@@ -263,7 +254,7 @@ TEST(ClosedLoop, NoisyTargetsStayWithinHalfAMillimetreOfTheNoiseFreeTruth) {
   const inverse::Trajectories sparse = noisy(truth, 7, 4), clean = noisy(truth, 7, 4, 0.0);
   const InverseRun r4 = runInverse(sparse, kSteps, kStep, points(), jawMarkers(), settings());
   const InverseRun r4c = runInverse(clean, kSteps, kStep, points(), jawMarkers(), settings());
-  const double err4 = meanError(r4, truth.traj), err4c = meanError(r4c, truth.traj), at4 = meanErrorAtSamples(r4, truth.traj, 4);
+  const double err4 = meanError(r4, truth.traj), err4c = meanError(r4c, truth.traj), at4 = meanError(r4, truth.traj, 4);
   std::printf("samples every 40 ms: RMS noise %.3f mm; mean error %.3f mm (noise-free samples %.3f mm, so the noise adds "
               "%+.3f mm); at the sample times %.3f mm\n",
               rmsNoiseOf(sparse, truth, 4) * 1e3, err4 * 1e3, err4c * 1e3, (err4 - err4c) * 1e3, at4 * 1e3);

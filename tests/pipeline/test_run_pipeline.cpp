@@ -81,8 +81,13 @@ TEST(RunPipeline, MiniPhantomEndToEnd) {
   const phantom::PhantomOptions o = phantom::phantomPreset("mini");
   auto r = clitest::run("run --speaker " + speaker.string() + " --template " + templateDir() + " --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* stage : {"register", "motion", "inverse", "acoustics"})
+  int number = 0;
+  for (const char* stage : {"register", "motion", "inverse", "acoustics"}) {
     EXPECT_TRUE(fs::exists(out / "stages" / stage / "stage.json")) << stage;
+    // Progress: one line per stage with its elapsed time.
+    const std::string line = "run: [" + std::to_string(++number) + "] " + stage + ": done in ";
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  }
   for (const char* f : {"results.json", "config.json", "activations.csv", "tracking_error.csv", "area_function.csv",
                         "formants_per_tf.csv", "registration_error.csv", "speech.wav", "tongue.pvd"})
     EXPECT_TRUE(fs::exists(out / f)) << f;

@@ -9,7 +9,9 @@
 #include "src/cli/run_pipeline.h"
 #include "src/core/atomic_file.h"
 #include "src/core/error.h"
+#include "src/core/json_text.h"
 #include "src/core/log.h"
+#include "src/core/text_input.h"
 #include "src/run/report.h"
 
 namespace orosim::cli {
@@ -39,13 +41,9 @@ namespace {
 nlohmann::ordered_json readResults(const std::string& runDir) {
   const std::filesystem::path p = std::filesystem::is_directory(runDir) ? std::filesystem::path(runDir) / "results.json"
                                                                         : std::filesystem::path(runDir);
-  std::ifstream in(p);
-  if (!in) throw InputError(p.string() + ": no results.json (is " + runDir + " a finished orosim run directory?)");
-  try {
-    return nlohmann::ordered_json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(p.string() + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  if (!std::filesystem::is_regular_file(p))
+    throw InputError(p.string() + ": no results.json (is " + runDir + " a finished orosim run directory?)");
+  return core::parseJsonText<nlohmann::ordered_json>(core::readFileBytes(p.string()), p.string());
 }
 
 }  // namespace

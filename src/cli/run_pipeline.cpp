@@ -20,6 +20,7 @@
 #include "src/core/dataset.h"
 #include "src/core/digest.h"
 #include "src/core/error.h"
+#include "src/core/json_text.h"
 #include "src/core/log.h"
 #include "src/core/model_loader.h"
 #include "src/core/text_input.h"
@@ -208,14 +209,8 @@ void validateRunConfig(const json& c, const std::string& path) {
 nlohmann::ordered_json readRunConfig(const std::string& path) {
   json c = defaultRunConfig();
   if (path.empty()) return c;
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the config file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  if (!fs::is_regular_file(path)) throw InputError(path + ": cannot open the config file");
+  const nlohmann::json j = core::parseJsonText(core::readFileBytes(path), path);
   mergeChecked(c, j, path, "");
   validateRunConfig(c, path);
   return c;

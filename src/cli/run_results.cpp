@@ -18,7 +18,9 @@
 #include "src/core/error.h"
 #include "src/core/io_surface.h"
 #include "src/core/io_vtk.h"
+#include "src/core/json_text.h"
 #include "src/core/mesh_section.h"
+#include "src/core/text_input.h"
 #include "src/run/report.h"
 
 namespace orosim::cli {
@@ -29,13 +31,8 @@ using json = nlohmann::ordered_json;
 namespace {
 
 nlohmann::json readJson(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) throw IoError(p.string() + ": missing (an earlier stage did not finish?)");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw IoError(p.string() + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  if (!fs::is_regular_file(p)) throw IoError(p.string() + ": missing (an earlier stage did not finish?)");
+  return core::parseJsonText(core::readFileBytes(p.string()), p.string());
 }
 
 std::string readText(const fs::path& p) {

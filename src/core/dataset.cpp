@@ -1,4 +1,5 @@
 #include "src/core/dataset.h"
+#include "src/core/json_text.h"
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -66,12 +67,7 @@ SpeakerDataset readDataset(const std::string& dir) {
   d.manifest = (fs::path(dir) / "manifest.json").string();
   if (!fs::is_directory(dir)) throw InputError(dir + ": not a directory (expected a speaker dataset)");
   if (!fs::is_regular_file(d.manifest)) throw InputError(d.manifest + ": missing (a speaker dataset has a manifest.json)");
-  json j;
-  try {
-    j = json::parse(readFileBytes(d.manifest));
-  } catch (const json::parse_error& e) {
-    throw InputError(d.manifest + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  json j = parseJsonText<json>(readFileBytes(d.manifest), d.manifest);
   const std::string& m = d.manifest;
   if (member(j, "format", m, "") != kFormat) fail(m, "format", std::string("expected \"") + kFormat + "\"");
   if (!member(j, "version", m, "").is_number_integer() || j["version"].get<int>() != 1) fail(m, "version", "expected 1");

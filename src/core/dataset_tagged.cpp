@@ -1,4 +1,5 @@
 #include "src/core/dataset_tagged.h"
+#include "src/core/json_text.h"
 
 #include <cmath>
 #include <filesystem>
@@ -35,12 +36,7 @@ double number(const json& j, const std::string& file, const std::string& key) {
 
 TaggedSeries readTaggedSeries(const std::string& path, const std::string& dir, int numTfs) {
   if (!fs::is_regular_file(path)) throw InputError(path + ": missing (the dataset's tagged-slice description)");
-  json j;
-  try {
-    j = json::parse(readFileBytes(path));
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  const json j = parseJsonText<json>(readFileBytes(path), path);
   TaggedSeries s;
   s.path = path;
   if (member(j, "format", path, "") != kFormat) fail(path, "format", std::string("expected \"") + kFormat + "\"");

@@ -1,4 +1,6 @@
+#include "src/core/json_text.h"
 #include "src/core/model_file.h"
+#include "src/core/text_input.h"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -182,16 +184,7 @@ const FeComponentSpec* ModelSpec::component(const std::string& n) const {
 }
 
 ModelSpec parseModelJson(const std::string& text, const std::string& src) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // nlohmann reports a byte offset; turn it into a line number.
-    std::size_t off = std::min<std::size_t>(e.byte, text.size());
-    long line = 1;
-    for (std::size_t i = 0; i + 1 < off; ++i) line += text[i] == '\n';
-    throw InputError(src, line, std::string("invalid JSON: ") + e.what());
-  }
+  const json j = parseJsonText<json>(text, src);
   ModelSpec m;
   Obj root(j, "", src);
   const std::string format = root.str("format");

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "src/core/error.h"
+#include "src/core/json_text.h"
 
 namespace orosim::tmpl {
 
@@ -40,12 +41,7 @@ const IntKey kInt[] = {
 }  // namespace
 
 TemplateParams parseTemplateParams(const std::string& text, const std::string& src) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(src + ": invalid JSON: " + e.what());
-  }
+  const json j = core::parseJsonText<json>(text, src);
   if (!j.is_object()) throw InputError(src + ": expected a JSON object of template parameters");
   TemplateParams p;
   for (auto it = j.begin(); it != j.end(); ++it) {

@@ -7,6 +7,7 @@
 
 #include "src/core/error.h"
 #include "src/core/io_surface.h"
+#include "src/core/json_text.h"
 #include "src/core/model_file.h"
 #include "src/core/model_loader.h"
 
@@ -85,6 +86,19 @@ TEST(ModelFile, ErrorsNameThePathAndTheExpectation) {
   const std::string broken = std::string(kMinimal).substr(0, 200);
   EXPECT_NE(expectError(broken).find("model.json:"), std::string::npos);
   EXPECT_NE(expectError(replaced(kMinimal, "\"version\": 1", "\"version\": 2")).find("version 1"), std::string::npos);
+}
+
+TEST(ModelFile, MalformedJsonNamesTheLineAndOverflowIsAnInputError) {
+  // The third line holds the error: the message names it.
+  EXPECT_NE(expectError("{\n  \"format\": \"orosim-model\",\n  \"version\": ]\n}").find("model.json:3:"), std::string::npos);
+  // A number beyond double's range is the parser's out_of_range, not a parse_error: it must
+  // still come out as an InputError naming the file (found by fuzz_model).
+  const std::string huge = expectError(replaced(kMinimal, "\"mass\": 0.2", "\"mass\": 1e999"));
+  EXPECT_NE(huge.find("model.json: not valid JSON"), std::string::npos) << huge;
+  EXPECT_NE(huge.find("overflow"), std::string::npos) << huge;
+  EXPECT_EQ(lineOfByte("a\nb\nc", 0), 1);
+  EXPECT_EQ(lineOfByte("a\nb\nc", 2), 2);
+  EXPECT_EQ(lineOfByte("a\nb\nc", 99), 3);
 }
 
 TEST(ModelFile, DuplicateNamesAreRejected) {

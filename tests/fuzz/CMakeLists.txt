@@ -13,7 +13,7 @@ set(core ${CMAKE_SOURCE_DIR}/src/core)
 add_library(orosim_fuzz_core STATIC
   ${core}/error.cpp ${core}/mesh.cpp ${core}/element_shape.cpp ${core}/text_input.cpp
   ${core}/atomic_file.cpp ${core}/io_surface.cpp ${core}/io_surface_ply.cpp ${core}/io_vtk.cpp
-  ${core}/io_vtu.cpp ${core}/io_tetgen.cpp ${core}/csv.cpp ${core}/nifti.cpp ${core}/model_file.cpp
+  ${core}/io_vtu.cpp ${core}/io_tetgen.cpp ${core}/csv.cpp ${core}/nifti.cpp ${core}/model_file.cpp ${core}/json_text.cpp
   ${CMAKE_SOURCE_DIR}/src/template/params.cpp)
 target_include_directories(orosim_fuzz_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_options(orosim_fuzz_core PUBLIC -fsanitize=fuzzer-no-link,address,undefined

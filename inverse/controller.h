@@ -57,9 +57,13 @@ enum class QpSolver { Ipopt, BoxQp };
 struct ControllerSettings {
   double trackingWeight = 1.0;       // wm (normalised, see docs/inverse.md)
   double activationWeight = 1e-4;    // wa
-  double dampingWeight = 1e-7;       // wd (on the activation rate, s^2); with wm normalised
+  double dampingWeight = 1e-9;       // wd (on the activation rate, s^2); with wm normalised
                                      // (n / ||W H||_F^2) the three terms are comparable
-                                     // whatever the length unit (docs/inverse.md)
+                                     // whatever the length unit (docs/inverse.md). Kept
+                                     // below wa h^2 at h = 10 ms: a larger rate term holds
+                                     // the combinations of activations the targets cannot
+                                     // see at their previous values instead of letting wa
+                                     // return them to zero (docs/inverse.md, "Defaults")
   double chaseTime = 0.01;           // T, s
   int maxIterations = 4;             // QP / forward-step iterations per step
   double tolerance = 2e-3;           // max |a change| between iterations

@@ -84,14 +84,11 @@ TEST(ClosedLoop, NoiseFreeTruthIsTrackedWithinATenthOfAMillimetre) {
   }
 }
 
-// Disabled: fails three of its bounds. Measured (27 exciters, 16 steps, with the line
-// search): every exciter with max pairwise cosine < 0.8 and a column more than 10 % off the
-// span of the others reaches r > 0.9 (GGA ... TRANSP 0.942) except GH (0.899); near-parallel
-// groups: GGM + VERTM 0.999, the 8 jaw closers and pterygoids 0.873, PD + SH + IH 0.719
-// (their combined responses are only 19-26 % outside the other exciters' span, so most of
-// them can be traded against the others). The table it prints is in docs/inverse.md. Open
-// in issue 5.
-TEST(ClosedLoop, DISABLED_RecoveredActivationsCorrelateWithTheTruth) {
+// The issue's criterion, literally: r > 0.9 for every exciter whose response column has
+// cosine < 0.8 with every other column, and for every near-parallel group (connected
+// components of |cos| >= 0.8) the group's summed force, i.e. its combined response. With
+// the default weights (wa = 1e-4, wd = 1e-9 s^2). The table it prints is in docs/inverse.md.
+TEST(ClosedLoop, RecoveredActivationsCorrelateWithTheTruth) {
   const Truth& truth = truthAll();
   const InverseRun& r = noiseFreeRun();
   const int ne = static_cast<int>(r.exciters.size());
@@ -159,7 +156,7 @@ TEST(ClosedLoop, DISABLED_RecoveredActivationsCorrelateWithTheTruth) {
       ++literal;
       if (rr <= 0.9) ++literalFail;
     }
-    if (mc < 0.8 && independence[k] > 0.1) {
+    if (mc < 0.8) {
       EXPECT_GT(rr, 0.9) << r.exciters[k] << " (max cosine with another column " << mc << ", off-span " << independence[k] << ")";
     }
   }
@@ -192,12 +189,11 @@ TEST(ClosedLoop, DISABLED_RecoveredActivationsCorrelateWithTheTruth) {
     for (int i = 0; i < kSteps; ++i) F.col(i) = Eigen::Map<const Eigen::VectorXd>(st.data() + i * A.rows(), A.rows());
     const double off = outsideSpan(F, rest);
     std::printf("group %d (%s): combined response of the group, r = %.3f (off the others' span %.3f)\n", g, names.c_str(), rr, off);
-    if (off > 0.1) {
-      EXPECT_GT(rr, 0.9) << "group " << names;
-    }
+    EXPECT_GT(off, 0.1) << "group " << names << ": its combined response is not identifiable from the others'";
+    EXPECT_GT(rr, 0.9) << "group " << names;
   }
-  std::printf("the issue's literal criterion: %d of %d exciters with max pairwise cosine < 0.8 reach r > 0.9 (those that do "
-              "not lie near the span of the others: off-span <= 0.1)\n", literal - literalFail, literal);
+  std::printf("the issue's criterion: %d of %d exciters with max pairwise cosine < 0.8 reach r > 0.9\n", literal - literalFail,
+              literal);
 }
 
 namespace {

@@ -314,6 +314,10 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   const FeSettings& s = model_.settings();
   SolveStats st;
   Vector f;
+  const bool energyConsistent = kind == Kind::Trap && settings_.energyConsistentTrapezoid &&
+                                s.incompressibility != Incompressibility::Hard && fnInternal_.size() == x.size();
+  double storedX = 0;
+  bool storedKnown = false;
   SparseMatrix K = model_.pattern(), A = model_.pattern();
   // System matrix A = cm M + ck K(x) + cd K(x_n).
   double cm = 0, ck = 1, cd = 0;
@@ -386,10 +390,12 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       K = lastK_;
       withK = true;
       reuseLastAssembly_ = false;
+      storedKnown = false;
     } else try {
       reuseLastAssembly_ = false;
-      model_.assemble(x, &f, withK ? &K : nullptr);
-      for (ForceTerm* t : terms_) t->add(x, f, withK ? &K : nullptr);
+      storedX = model_.assemble(x, &f, withK ? &K : nullptr);
+      for (ForceTerm* t : terms_) storedX += t->add(x, f, withK ? &K : nullptr);
+      storedKnown = true;
     } catch (const InvertedElement&) {
       if (!pending || lsIter > 30) throw;
       alpha *= 0.5;  // never step into an inverted configuration
@@ -397,7 +403,19 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       moveTo(alpha);
       continue;
     }
-    const Vector R = residual(h, kind, x, xn, vn, Fn, f, Dn_);
+    Vector R = residual(h, kind, x, xn, vn, Fn, f, Dn_);
+    if (energyConsistent) {
+      // Discrete gradient: (f_n + f)/2 + c dx with (f_n + f)/2 . dx + c dx.dx = W(x) - W(x_n).
+      // Its own derivative (c I plus a dense rank-one part) is left out of the Newton matrix:
+      // c is of the order of the rule's quadrature error (|dx|^2 times the third derivative of W).
+      const Vector d = x - xn;
+      const double d2 = d.squaredNorm();
+      if (d2 > 1e-28 * length_ * length_) {
+        if (!storedKnown) storedX = storedEnergy(x);
+        const double c = (storedX - storedN_ - 0.5 * (fnInternal_ + f).dot(d)) / d2;
+        R += c * d;
+      }
+    }
     Rf = freePart(R);
     double rn2 = Rf.squaredNorm();
     double phiErr = 0;
@@ -577,8 +595,15 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
     } else {
       zeroDamping();
     }
-    if (kind == Kind::Trap)
+    if (kind == Kind::Trap) {
       Fn = model_.gravityForce() + fext_ - f - fs.massDamping * (model_.massMatrix() * vn) - fs.stiffnessDamping * (Dn_ * vn);
+      if (settings_.energyConsistentTrapezoid && fs.incompressibility != Incompressibility::Hard) {
+        fnInternal_ = f;
+        storedN_ = storedEnergy(xn);
+      } else {
+        fnInternal_.resize(0);
+      }
+    }
   } else {
     std::fill(Kn_.valuePtr(), Kn_.valuePtr() + Kn_.nonZeros(), 0.0);
     zeroDamping();
@@ -811,10 +836,15 @@ Vector FeSolver::reactionForces() const {
   return r;
 }
 
-double FeSolver::totalEnergy() const {
-  double stored = model_.assemble(x_, nullptr, nullptr);
+double FeSolver::storedEnergy(const Vector& x) const {
+  double stored = model_.assemble(x, nullptr, nullptr);
   Vector f = Vector::Zero(model_.numDofs());
-  for (ForceTerm* t : terms_) stored += t->add(x_, f, nullptr);
+  for (ForceTerm* t : terms_) stored += t->add(x, f, nullptr);
+  return stored;
+}
+
+double FeSolver::totalEnergy() const {
+  const double stored = storedEnergy(x_);
   const double kinetic = 0.5 * v_.dot(model_.massMatrix() * v_);
   return kinetic + stored - (model_.gravityForce() + fext_).dot(x_ - model_.restPositions());
 }

@@ -33,6 +33,14 @@ struct SolverSettings {
   // The step's first Newton matrix uses the start-of-step tangent K(x_n) when the step has
   // it (damping or trapezoidal), so that iteration assembles the force only.
   bool startTangentFirstIteration = true;
+  // Trapezoidal rule only: replace the average of the internal forces at the step's ends by
+  // its discrete-gradient correction (Gonzalez 1996), f_avg + c dx with c chosen so that
+  // f_avg . dx equals the change of the stored energy over the step. The trapezoidal rule's
+  // kinematics are unchanged; without it the rule's quadrature error of the stored energy
+  // accumulates (the template's exponential passive fibres gain energy step after step).
+  // Not applied with hard incompressibility (its multipliers change within a step, so the
+  // stored energy of the step's two ends is not one function).
+  bool energyConsistentTrapezoid = true;
 };
 
 struct SolveStats {
@@ -160,6 +168,11 @@ class FeSolver {
   FeModel& model_;
   SolverSettings settings_;
   Vector x_, v_, xPrescribed_, fext_;
+  // Trapezoidal steps: the internal force (with the force terms) and stored energy at x_n.
+  Vector fnInternal_;
+  double storedN_ = 0;
+  // Stored energy of the FE model and the force terms at x (forces and tangents unchanged).
+  double storedEnergy(const Vector& x) const;
   double t_ = 0;
   std::vector<bool> constrained_;
   std::vector<int> free_, fixedDofs_, freeIndex_;

@@ -2,7 +2,9 @@
 // constraint accuracy, stiff user forces, time accuracy and energy.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <map>
+#include <set>
 
 #include "src/core/model_loader.h"
 #include "src/model/contact.h"
@@ -104,6 +106,9 @@ void kickJaw(model::CoupledModel& m, double rate) {
   m.initialize();
   const SimTK::MobilizedBody& jaw = m.rigid().body("mandible");
   jaw.setUToFitAngularVelocity(m.state(), Vec3(0, rate, 0));
+  // A velocity the TMJ constraints allow (the trapezoidal rule would carry a violation
+  // along forever: u_n+1 = 2 z / h - u_n).
+  m.rigid().system.projectU(m.state(), 1e-12);
   m.rigid().system.realize(m.state(), SimTK::Stage::Velocity);
   fem::Vector v = fem::Vector::Zero(m.tongue().numDofs());
   for (const model::NodeAttachment& a : m.coupling().attachments()) {
@@ -137,29 +142,64 @@ TEST(CoupledModel, BackwardEulerIsFirstOrderOnTheCoupledSystem) {
   EXPECT_GE(order, 0.9);
 }
 
-TEST(CoupledModel, TrapezoidalConservesTheCoupledEnergy) {
-  // No gravity, no damping, no muscles: a kicked jaw swinging against the tongue for 1 s.
-  // Soft (penalty) incompressibility: the hard mode's augmented-Lagrangian multipliers
-  // are updated to a volume tolerance, and that tolerance-limited pressure does work.
+namespace {
+// Relative energy error max |E - E0| / E0 over `seconds` of the conservative template (no
+// gravity, damping or muscles; soft incompressibility: the hard mode's augmented-Lagrangian
+// multipliers are updated to a volume tolerance, and that tolerance-limited pressure does
+// work) with the trapezoidal rule at h = 10 ms, started by `kick`.
+double trapezoidalEnergyError(bool energyConsistent, double seconds, const std::function<void(model::CoupledModel&)>& kick,
+                              double* e0 = nullptr) {
   core::LoadedModel L = conservativeModel();
   for (core::FeComponentSpec& c : L.spec.components) c.material.incompressibility = "soft";
   model::CoupledOptions o;
   o.gravity = core::Vec3::Zero();
   o.solver.integrator = fem::Integrator::Trapezoidal;
+  o.solver.energyConsistentTrapezoid = energyConsistent;
   model::CoupledModel m(L, o);
-  kickJaw(m, 0.5);
+  kick(m);
   const double E0 = m.energy();
   double worst = 0;
-  // Over 0.3 s (the issue asks for 1 s: the error grows to ~4 % by then, see the README's
-  // status; this test guards what is reached). Measured at h = 5 ms: 0.33 % at 0.3 s and 5.0 %
-  // at 1 s, the same as at 10 ms, so the drift is not the rule's truncation error.
-  for (int i = 0; i < 30; ++i) {
+  for (int i = 0; i < std::lround(seconds / 0.01); ++i) {
     m.step(0.01);
     worst = std::max(worst, std::abs(m.energy() - E0));
   }
-  std::printf("coupled trapezoidal: E0 = %.4g J, max |E - E0| / E0 = %.3g over 0.3 s\n", E0, worst / E0);
-  EXPECT_GT(E0, 0);
-  EXPECT_LT(worst / E0, 0.01);
+  if (e0) *e0 = E0;
+  return worst / E0;
+}
+
+// The tongue at rest on resting bodies, its free nodes given a vertical velocity that
+// changes sign every 16 mm front to back (short waves: the stiff, nonlinear part of the
+// tissue, where the passive fibres stretch).
+void kickTongue(model::CoupledModel& m) {
+  m.initialize();
+  const fem::Vector& x = m.solver().positions();
+  fem::Vector v = fem::Vector::Zero(x.size());
+  std::set<int> attached;
+  for (const model::NodeAttachment& a : m.coupling().attachments()) attached.insert(a.node);
+  for (int k = 0; k < static_cast<int>(x.size() / 3); ++k)
+    if (!attached.count(k)) v[3 * k + 2] = 0.05 * std::sin(200 * x[3 * k]);
+  m.solver().setState(x, v);
+}
+}  // namespace
+
+TEST(CoupledModel, TrapezoidalConservesTheCoupledEnergy) {
+  // The issue's check: undamped coupled energy within 1 % over 1 s. Two starts: the jaw
+  // kicked open (0.5 rad/s) swinging against the tongue, and the tongue kicked in short
+  // waves. The plain trapezoidal rule (the average of the end forces) gains the rule's
+  // quadrature error of the stored energy every step: with the template's exponential
+  // passive fibres it is positive, and the tongue's energy grows (+98 % in 0.3 s); the
+  // discrete-gradient average (FeSolver's default for the trapezoidal rule) keeps it.
+  double e0jaw = 0, e0tongue = 0;
+  const double jaw = trapezoidalEnergyError(true, 1.0, [](model::CoupledModel& m) { kickJaw(m, 0.5); }, &e0jaw);
+  const double tongue = trapezoidalEnergyError(true, 1.0, kickTongue, &e0tongue);
+  const double plain = trapezoidalEnergyError(false, 0.3, kickTongue);
+  std::printf("coupled trapezoidal, max |E - E0| / E0 over 1 s: jaw kick (E0 = %.3g J) %.3g, tongue kick (E0 = %.3g J) %.3g; "
+              "the plain trapezoidal average on the tongue kick: %.3g over 0.3 s\n",
+              e0jaw, jaw, e0tongue, tongue, plain);
+  EXPECT_GT(e0jaw, 0);
+  EXPECT_LT(jaw, 0.01);
+  EXPECT_LT(tongue, 0.01);
+  EXPECT_GT(plain, 0.05);  // the check sees the quadrature error when it is there
 }
 
 namespace {
@@ -305,3 +345,4 @@ TEST(CoupledModel, MuscleActivationDynamicsAdvanceWithTheStep) {
   m.step(h);
   EXPECT_NEAR(mu.getActivation(m.state()), a4 / (1 + h / p.tauDeactivation), 1e-6);
 }
+

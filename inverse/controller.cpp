@@ -7,6 +7,7 @@
 
 #include "inverse/qp_backend.h"
 #include "src/core/error.h"
+#include "src/core/log.h"
 
 namespace orosim::inverse {
 
@@ -231,24 +232,42 @@ ControllerStep InverseController::step(double h) {
   double best = std::numeric_limits<double>::infinity();
   bool stateIsBest = true;
   model::CoupledModel::Snapshot bestState;
-  for (int it = 0; it + 1 < s_.maxIterations; ++it) {
+  // When every point of a QP answer's line search is rejected, the linear model misled the
+  // QP (typically a unilateral contact, such as the bite, that the linearisation sees as a
+  // spring both ways), so the QP is solved again about the same iterate with a
+  // Levenberg-Marquardt term mu/2 ||a - a_it||^2 added, mu raised tenfold each time, up to
+  // `dampingRetries` times: the directions the targets barely see (where such swaps live)
+  // are damped first. mu only shapes the proposals; the objective is the QP's f.
+  double mu = 0;
+  int retries = 0;
+  bool fresh = true;  // the model is in the best iterate's state, so its response is current
+  for (int it = 0; it + 1 < s_.maxIterations;) {
     // Linear model of the target velocities around the current (best) iterate:
     // v(a') = v(a) + A (a' - a). With reuseResponse, later iterations keep the first A (a
     // chord iteration) and take only v(a) from the forward step just made.
     t = Clock::now();
-    if (it == 0 || !s_.reuseResponse) {
+    if (fresh && (it == 0 || !s_.reuseResponse)) {
       A = J * m_.excitationResponse();
       ++out.linearisations;
     }
+    fresh = false;
     out.linearisationSeconds += since(t);
-    if (it == 0) {
+    if (it == 0 && best == std::numeric_limits<double>::infinity()) {
       trackingScale = trackingNormalisationFactor(A, w);
       best = merit(a, va);
     }
     t = Clock::now();
     const Eigen::VectorXd a0 = Eigen::Map<const Eigen::VectorXd>(a.data(), ne);
     const Eigen::VectorXd b = vstar - va + A * a0;
-    const QpSolve sol = solvers_->backend.solve(A, b, w, qp, ap, a0);
+    TrackingQpParams q = qp;
+    Eigen::VectorXd centre = ap;
+    if (mu > 0) {
+      // wd/h^2 ||a - a_prev||^2 + mu ||a - a0||^2 = (wd/h^2 + mu) ||a - c||^2 + const.
+      const double r = qp.wd / (h * h);
+      centre = (r * ap + mu * a0) / (r + mu);
+      q.wd = (r + mu) * h * h;
+    }
+    const QpSolve sol = solvers_->backend.solve(A, b, w, q, centre, a0);
     out.qpSeconds += since(t);
     ++out.qpSolves;
     out.qpIterations += sol.result.iterations;
@@ -272,16 +291,26 @@ ControllerStep InverseController::step(double h) {
       const Eigen::VectorXd vt = targetVelocities(Jt);
       out.linearisationSeconds += since(t);
       const double mt = merit(trial, vt);
+      core::logDebug() << "inverse t " << t1 << " iteration " << it << " (mu " << mu << ") line search " << ls
+                       << ": objective " << mt << ", best " << best << ", change " << change;
       if (std::isfinite(mt) && mt < best) {
         best = mt, a = bestA = trial, J = Jt, va = vt, safe = trial;
-        stateIsBest = accepted = true;
+        stateIsBest = accepted = fresh = true;
         break;
       }
       stateIsBest = false;
       ++out.rejected;
       for (int i = 0; i < ne; ++i) trial[i] = 0.5 * (trial[i] + bestA[i]);
     }
-    if (!accepted) break;
+    if (accepted) {
+      ++it;
+      mu = 0;
+      continue;
+    }
+    if (retries == s_.dampingRetries) break;
+    ++retries;
+    ++out.dampingRetries;
+    mu = mu > 0 ? 10 * mu : s_.dampingStart;
   }
   if (!stateIsBest) m_.restore(bestState);
   a = bestA;

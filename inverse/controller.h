@@ -77,6 +77,12 @@ struct ControllerSettings {
   // stepped velocities) is halved towards the best iterate this many times before the
   // iteration stops at the best one.
   int lineSearchSteps = 2;
+  // When a QP answer's whole line search is rejected, the QP is solved again about the same
+  // iterate with a Levenberg-Marquardt term mu/2 ||a - a_it||^2, mu = dampingStart (against
+  // the normalised tracking term's mean diagonal of about 1), then 10x, up to
+  // `dampingRetries` times, before the step keeps its best iterate.
+  int dampingRetries = 3;
+  double dampingStart = 1e-3;
   // Per-exciter factors on wa (one per exciter, in the model's exciter order; empty: all 1).
   std::vector<double> exciterWeights;
   // true: later iterations of a step reuse the step's first linearisation (H and the
@@ -98,6 +104,7 @@ struct ControllerStep {
   int factorizations = 0;
   int backtracks = 0;  // forward steps retried with a smaller activation change
   int rejected = 0;    // forward steps whose activations raised the true objective (line search)
+  int dampingRetries = 0;  // QPs solved again with a Levenberg-Marquardt term after a rejected line search
   int linearisations = 0;  // H evaluations this step
   // The QPs of this step: how many, and the worst first-order optimality of their answers,
   // the projected gradient (qpKktResidual) relative to the gradient at a = 0 (||c||_inf).

@@ -276,7 +276,7 @@ int runInverse(const InverseJob& job) {
   model::ModelAirway airwaySkin(L, m);
   areas.width = 1 + model::ModelAirway::kPlanes;
   std::vector<core::PvdEntry> series;
-  std::vector<double> stats(7, 0.0);  // sum, sum2, worst, iterations, max QP relative KKT, linearisations, rejected
+  std::vector<double> stats(8, 0.0);  // sum, sum2, worst, iterations, max QP relative KKT, linearisations, rejected, damping retries
   std::vector<double> recTimes;
   std::vector<std::vector<inverse::Vec3>> recPos;
   core::VolumeMesh frame = L.components.at(m.tongueName());
@@ -318,7 +318,7 @@ int runInverse(const InverseJob& job) {
       areas.load(ck.blocks.at("areas"), stateFile.string());
     }
     stats = ck.blocks.at("stats");
-    stats.resize(7, 0.0);  // a checkpoint from before the rejected-step count
+    stats.resize(8, 0.0);  // a checkpoint from before the rejected-step and damping-retry counts
     const std::vector<double>& st = ck.blocks.at("series_times");
     const std::vector<std::string>& sn = ck.texts.at("series_files");
     for (std::size_t k = 0; k < sn.size(); ++k) series.push_back({st.at(k), sn[k], 0});
@@ -361,6 +361,7 @@ int runInverse(const InverseJob& job) {
     stats[4] = std::max(stats[4], s.qpRelativeKkt);
     stats[5] += s.linearisations;
     stats[6] += s.rejected;
+    stats[7] += s.dampingRetries;
     std::vector<double> a{s.time + t0};
     a.insert(a.end(), s.activations.begin(), s.activations.end());
     acts.rows.push_back(a);
@@ -472,6 +473,7 @@ int runInverse(const InverseJob& job) {
                            {"iterations_per_step", stats[3] / steps},
                            {"linearisations_per_step", stats[5] / steps},
                            {"rejected_per_step", stats[6] / steps},
+                           {"damping_retries_per_step", stats[7] / steps},
                            {"qp_max_relative_kkt", stats[4]},
                            {"tracking_error_mean_mm", mean},
                            {"tracking_error_std_mm", sd},

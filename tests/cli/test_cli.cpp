@@ -167,7 +167,10 @@ TEST(Cli, InverseTracksTargetsFromASimulation) {
   EXPECT_LT(j["tracking_error_mean_mm"].get<double>(), 0.1);
   EXPECT_EQ(j["interpolation"], "cubic");
   EXPECT_GE(j["rejected_per_step"].get<double>(), 0.0);
-  EXPECT_LE(j["rejected_per_step"].get<double>(), 9.0);  // at most (1 + lineSearchSteps) x (maxIterations - 1)
+  // At most (1 + lineSearchSteps) x (maxIterations - 1 + dampingRetries) rejected forward steps.
+  EXPECT_LE(j["rejected_per_step"].get<double>(), 18.0);
+  EXPECT_GE(j["damping_retries_per_step"].get<double>(), 0.0);
+  EXPECT_LE(j["damping_retries_per_step"].get<double>(), 3.0);
   const orosim::core::CsvTable acts = orosim::core::readCsv((dir / "inv" / "activations.csv").string());
   EXPECT_NEAR(acts.rows.back()[acts.column("GGP")], 0.3, 0.05);
   // A target outside the tongue is an input error naming the target.

@@ -227,7 +227,7 @@ double rmsNoiseOf(const inverse::Trajectories& targets, const Truth& truth, std:
 }  // namespace
 
 // The check: 0.5 mm RMS noise on targets sampled at every controller step; the error
-// against the noise-free truth must stay under 0.5 mm (measured 0.145 mm: the model cannot
+// against the noise-free truth must stay under 0.5 mm (measured 0.150 mm: the model cannot
 // follow most of the noise, and the line search keeps a step from chasing it into a worse
 // state; 0.56 mm before the line search, with one step at 2.1 mm). Then the same noise on
 // samples every 40 ms (the rate of tagged-MRI frames): between samples this fast truth

@@ -443,13 +443,15 @@ Independent palateCheck(const fem::Vector& x, const std::vector<int>& nodes, con
 }
 
 struct ContactRun {
+  double restGap = 0, restPenetration = 0;
   double maxPenSolver = 0, maxPenIndependent = 0, minGap = 1e9;
   int maxActive = 0;
   std::string failure;
 };
 
-ContactRun runContact(bool on, const std::vector<std::pair<std::string, double>>& act) {
-  const core::LoadedModel& L = templateModel();
+ContactRun runContact(bool on, const std::vector<std::pair<std::string, double>>& act, double palateDrop) {
+  core::LoadedModel L = templateModel();
+  for (core::Vec3& v : L.surfaces.at("palate").vertices) v[2] -= palateDrop;
   model::CoupledOptions o;
   o.contact = on;
   model::CoupledModel m(L, o);
@@ -460,6 +462,12 @@ ContactRun runContact(bool on, const std::vector<std::pair<std::string, double>>
   EXPECT_EQ(nodes, standalone.surfaceNodes());
   const auto a = activation(m, act);
   ContactRun r;
+  {
+    const Independent rest = palateCheck(m.solver().positions(), nodes, palate);
+    r.restGap = rest.gap;
+    r.restPenetration = rest.penetration;
+    std::printf("\nat rest: smallest gap to the palate %.3f mm, penetration %.4f mm\n", rest.gap / kMm, rest.penetration / kMm);
+  }
   std::printf("\ncontact %s: %6s %12s %12s %8s %10s\n", on ? "on" : "off", "t s", "solver mm", "indep. mm", "nodes", "gap mm");
   for (int i = 0; i < std::lround(kT / kH); ++i) {
     try {
@@ -481,21 +489,29 @@ ContactRun runContact(bool on, const std::vector<std::pair<std::string, double>>
   return r;
 }
 
-const std::vector<std::pair<std::string, double>> kPush = {{"GGP", 0.5}, {"TRANSA", 0.5}, {"TRANSM", 0.5}, {"TRANSP", 0.5},
-                                                            {"AT", 0.03}, {"SM", 0.03}};
+// Styloglossus lifts and retracts, genioglossus posterior advances the root, the middle
+// transversus narrows and heightens the tongue; the jaw closers hold the mandible.
+const std::vector<std::pair<std::string, double>> kPush = {{"GGP", 0.5}, {"TRANSM", 0.5}, {"STY", 0.5}, {"AT", 0.03}, {"SM", 0.03}};
 }  // namespace
 
-TEST(JawAndExciters, DISABLED_SLOW_ContactKeepsThePushedTongueOutOfThePalate) {
+TEST(JawAndExciters, ContactKeepsThePushedTongueOutOfThePalate) {
   const auto t0 = std::chrono::steady_clock::now();
-  const ContactRun off = runContact(false, kPush);
-  const ContactRun on = runContact(true, kPush);
-  std::printf("GGP + TRANSA/M/P = 0.5, AT = SM = 0.03, 0.3 s:\n  off: max penetration %.4f mm (CGAL), %.4f mm (brute force)\n"
+  // The template's palate sits 7.6 mm above the nearest tongue node at rest, farther than
+  // the push lifts the dorsum in 0.3 s (2.4-3 mm, measured): lowered 10 mm it is a speaker
+  // with a high tongue posture, 1.25 mm above the tongue at rest.
+  constexpr double kDrop = 0.010;
+  const ContactRun off = runContact(false, kPush, kDrop);
+  const ContactRun on = runContact(true, kPush, kDrop);
+  std::printf("palate lowered %.0f mm; GGP = TRANSM = STY = 0.5, AT = SM = 0.03, 0.3 s:\n  off: max penetration %.4f mm (CGAL), %.4f mm (brute force)\n"
               "  on:  max penetration %.4f mm (CGAL), %.4f mm (brute force), up to %d nodes in contact; %.1f s\n",
-              off.maxPenSolver / kMm, off.maxPenIndependent / kMm, on.maxPenSolver / kMm, on.maxPenIndependent / kMm, on.maxActive,
+              kDrop / kMm, off.maxPenSolver / kMm, off.maxPenIndependent / kMm, on.maxPenSolver / kMm, on.maxPenIndependent / kMm, on.maxActive,
               seconds(t0));
   EXPECT_TRUE(off.failure.empty()) << off.failure;
   EXPECT_TRUE(on.failure.empty()) << on.failure;
-  EXPECT_GT(off.maxPenSolver, 0) << "the tongue does not reach the palate: smallest gap " << off.minGap / kMm << " mm";
+  // Clear of the palate at rest: the push, not the starting shape, brings the contact.
+  EXPECT_EQ(off.restPenetration, 0.0);
+  EXPECT_GT(off.restGap, 1 * kMm);
+  EXPECT_GT(off.maxPenSolver, 0.5 * kMm) << "the tongue does not reach the palate: smallest gap " << off.minGap / kMm << " mm";
   EXPECT_NEAR(off.maxPenSolver, off.maxPenIndependent, 1e-9);
   EXPECT_LT(on.maxPenSolver, 0.1 * kMm);
   EXPECT_LT(on.maxPenIndependent, 0.1 * kMm);

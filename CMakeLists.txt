@@ -59,6 +59,7 @@ add_subdirectory(src/motion)
 add_subdirectory(registration)
 add_subdirectory(src/phantom)
 add_subdirectory(src/run)
+add_subdirectory(src/diagnose)
 add_subdirectory(src/cli)
 
 if(OROSIM_BUILD_TESTS)

@@ -1,0 +1,2 @@
+file(GLOB DIAGNOSE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+orosim_library(orosim_diagnose SOURCES ${DIAGNOSE_SOURCES} PUBLIC orosim_core)

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <limits>
 
+#include "src/core/csv.h"
 #include "src/core/error.h"
+#include "src/core/text_input.h"
 
 namespace orosim::diagnose {
 
@@ -151,6 +153,52 @@ ResidualSummary summarise(const PointResiduals& r, const SummaryOptions& o) {
   s.symmetry = symmetry(r, o);
   s.whiteness = whiteness(r, s.meanPerPoint, o.lags);
   return s;
+}
+
+PointResiduals readTrackedPositions(const std::string& path, bool markers) {
+  const core::CsvTable t = core::readCsv(path);
+  if (core::lowerAscii(t.metadata("unit")) != "mm")
+    throw InputError(path + ": expected a '# unit: mm' comment (orosim inverse's tracked_positions.csv)");
+  const int time = t.column("time_s", path);
+  struct Columns {
+    std::string name;
+    int model[3], target[3];
+  };
+  std::vector<Columns> points;
+  const std::string suffix = "_x";
+  for (const std::string& c : t.columns) {
+    if (c.size() <= suffix.size() || c.compare(c.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+    const std::string name = c.substr(0, c.size() - suffix.size());
+    if (name.size() > 7 && name.compare(name.size() - 7, 7, "_target") == 0) continue;
+    if ((name.rfind("marker:", 0) == 0) != markers) continue;
+    Columns col;
+    col.name = name;
+    for (int k = 0; k < 3; ++k) {
+      const std::string axis(1, "xyz"[k]);
+      col.model[k] = t.column(name + "_" + axis, path);
+      col.target[k] = t.column(name + "_target_" + axis, path);
+    }
+    points.push_back(col);
+  }
+  if (points.empty())
+    throw InputError(path + ": no " + std::string(markers ? "marker" : "tissue-point") + " columns (NAME_x, NAME_target_x, ...)");
+  if (t.numRows() == 0) throw InputError(path + ": no rows");
+  PointResiduals r;
+  constexpr double mm = 1e-3;
+  for (const Columns& c : points) {
+    r.names.push_back(c.name);
+    const auto& row = t.rows.front();
+    r.rest.push_back(mm * Vec3(row[c.target[0]], row[c.target[1]], row[c.target[2]]));
+  }
+  for (const auto& row : t.rows) {
+    r.times.push_back(row[time]);
+    std::vector<Vec3> frame;
+    for (const Columns& c : points)
+      frame.push_back(mm * Vec3(row[c.model[0]] - row[c.target[0]], row[c.model[1]] - row[c.target[1]],
+                                row[c.model[2]] - row[c.target[2]]));
+    r.residual.push_back(std::move(frame));
+  }
+  return r;
 }
 
 double correlationWithState(const PointResiduals& r, const std::vector<std::vector<double>>& state) {

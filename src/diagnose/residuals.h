@@ -25,6 +25,7 @@ using Vec3 = Eigen::Vector3d;
 
 // residual[t][p]: frame t, point p. Every frame has the same number of points.
 struct PointResiduals {
+  std::vector<std::string> names;            // one per point (may be empty)
   std::vector<Vec3> rest;                    // point positions at TF1 (m): pairing, maps
   std::vector<std::vector<Vec3>> residual;   // model - measured (m)
   std::vector<double> times;                 // s, one per frame
@@ -70,6 +71,14 @@ struct SummaryOptions {
 // Throws InputError on ragged input (frames of different sizes, rest of another size, no
 // frames, non-finite values).
 ResidualSummary summarise(const PointResiduals& r, const SummaryOptions& o = {});
+
+// The residuals of one channel of an inverse run, read from its `tracked_positions.csv`
+// (mm; per step each target's model position NAME_x.. and its target NAME_target_x..):
+// `markers` false takes the tissue points, true the body markers ("marker:" names). The
+// rest positions are the targets of the first row (the first step's end, 10 ms after TF1
+// at the default step: close enough for mirror pairing). Throws InputError naming the file
+// when the unit is not mm, a target column is missing or the channel is empty.
+PointResiduals readTrackedPositions(const std::string& path, bool markers = false);
 
 // Pearson correlation of |r(p, t)| with state[t][p] over all points and frames (0 when
 // either has no variance).

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "src/core/error.h"
@@ -201,4 +203,43 @@ TEST(Residuals, RaggedOrNonFiniteInputIsRefusedNamingTheFrame) {
   s.residual[2][5][1] = std::nan("");
   EXPECT_THROW(summarise(s), InputError);
   EXPECT_THROW(summarise(PointResiduals{}), InputError);
+}
+
+TEST(Residuals, ReadsTheTrackedPositionsOfAnInverseRun) {
+  // A two-step tracked_positions.csv in the form orosim inverse writes (mm).
+  const auto dir = std::filesystem::temp_directory_path() / "orosim_diagnose_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "tracked_positions.csv").string();
+  {
+    std::ofstream f(path);
+    f << "# unit: mm\n# NAME_x.. the model's tracked point, NAME_target_x.. its target at time_s\n"
+         "time_s,tongue01_x,tongue01_y,tongue01_z,tongue01_target_x,tongue01_target_y,tongue01_target_z,"
+         "marker:menton_x,marker:menton_y,marker:menton_z,marker:menton_target_x,marker:menton_target_y,marker:menton_target_z\n"
+         "0.01,10,5,1,10.5,5,1,80,0,-20,80,0,-20.25\n"
+         "0.02,11,5,1,11,4,1,80,0,-21,80,0,-21\n";
+  }
+  const PointResiduals t = readTrackedPositions(path);
+  ASSERT_EQ(t.names.size(), 1u);
+  EXPECT_EQ(t.names[0], "tongue01");
+  ASSERT_EQ(t.residual.size(), 2u);
+  EXPECT_NEAR((t.residual[0][0] - Vec3(-0.5e-3, 0, 0)).norm(), 0, 1e-15);
+  EXPECT_NEAR((t.residual[1][0] - Vec3(0, 1e-3, 0)).norm(), 0, 1e-15);
+  EXPECT_NEAR((t.rest[0] - Vec3(10.5e-3, 5e-3, 1e-3)).norm(), 0, 1e-15);
+  EXPECT_EQ(t.times[1], 0.02);
+  const PointResiduals m = readTrackedPositions(path, true);
+  ASSERT_EQ(m.names.size(), 1u);
+  EXPECT_EQ(m.names[0], "marker:menton");
+  EXPECT_NEAR(m.residual[0][0][2], 0.25e-3, 1e-15);
+  // Another unit: refused, naming the file.
+  {
+    std::ofstream f(path);
+    f << "# unit: m\ntime_s,a_x,a_y,a_z,a_target_x,a_target_y,a_target_z\n0,0,0,0,0,0,0\n";
+  }
+  try {
+    readTrackedPositions(path);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
 }

@@ -149,7 +149,7 @@ Command addInverseCommand(CLI::App& app) {
                   "the single-weight options override it");
   sub->add_option("--tracking-weight", o->wm, "wm (default 1; normalised by ||W H||_F^2 / n, docs/inverse.md)");
   sub->add_option("--activation-weight", o->wa, "wa (default 1e-4)");
-  sub->add_option("--damping-weight", o->wd, "wd (default 1e-7 s^2 with --damping-form rate)");
+  sub->add_option("--damping-weight", o->wd, "wd (default 1e-9 s^2 with --damping-form rate)");
   sub->add_option("--damping-form", o->dampingForm,
                   "rate: wd/2 ||(a - a_prev)/h||^2 (wd in s^2); artisynth: wd/(2h) ||a - a_prev||^2 (wd in s, as ArtiSynth's "
                   "DampingTerm), i.e. rate with wd * h")

@@ -119,9 +119,19 @@ void FeModel::precompute() {
       for (int b = 0; b < n; ++b)
         for (int i = 0; i < 3; ++i) mv[scatter_[e][((a * 3 + i) * n + b) * 3 + i]] += Me(a, b);
   }
-  Vector g(numDofs());
-  for (int k = 0; k < numNodes(); ++k) g.segment<3>(3 * k) = settings_.gravity;
-  fg_ = M_ * g;
+  fg_ = uniformLoad(settings_.gravity);
+}
+
+Vector FeModel::uniformLoad(const Vec3& g) const {
+  Vector a(numDofs());
+  for (int k = 0; k < numNodes(); ++k) a.segment<3>(3 * k) = g;
+  return M_ * a;
+}
+
+void FeModel::setGravity(const Vec3& g) {
+  if (!g.allFinite()) throw InputError("FE model: gravity must be finite");
+  settings_.gravity = g;
+  fg_ = uniformLoad(g);
 }
 
 int FeModel::addBundle(FeBundle b) {

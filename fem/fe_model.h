@@ -116,6 +116,10 @@ class FeModel {
   const SparseMatrix& pattern() const { return pattern_; }  // zeros in the global pattern
   const SparseMatrix& massMatrix() const { return M_; }     // consistent mass, same pattern
   const Vector& gravityForce() const { return fg_; }       // M g
+  // M times the uniform acceleration field g (N per DOF): the gravity force for g.
+  Vector uniformLoad(const Vec3& g) const;
+  // Changes the gravity acceleration (m/s^2) from here on.
+  void setGravity(const Vec3& g);
   Vector restPositions() const;
   // Counters for benchmarks: assemblies done and the wall time spent in them.
   long assemblyCount() const { return assemblies_; }

@@ -190,12 +190,7 @@ void CoupledModel::restore(const Snapshot& s) {
   for (int i = 0; i < state_.getNZ() && i < static_cast<int>(s.auxiliary.size()); ++i) state_.updZ()[i] = s.auxiliary[i];
 }
 
-Eigen::MatrixXd CoupledModel::excitationResponse() {
-  initialize();
-  const double h = lastStep_;
-  if (!(h > 0)) throw InputError("excitation response: take a step first (it linearises the last step)");
-  const bool trap = options_.solver.integrator == fem::Integrator::Trapezoidal;
-  const int nx = fe_->numDofs(), nu = state_.getNU(), ne = static_cast<int>(exciters_->size());
+void CoupledModel::prepareResponse() {
   // Hard incompressibility: the step's multipliers made its response isochoric; a stiff
   // penalty in the linearisation does the same for the response (measured: within 3 % of
   // finite differences of whole steps, against ~25 % with the step's own penalty).
@@ -205,6 +200,53 @@ Eigen::MatrixXd CoupledModel::excitationResponse() {
     solver_->relinearize(responsePenaltyScale_);
   else if (solver_->settings().reuseFactorization)
     solver_->relinearize(1.0);
+}
+
+void CoupledModel::setGravity(const core::Vec3& g) {
+  initialize();
+  fe_->setGravity(g);
+  rigid_->gravity.setGravityVector(state_, bodies::toSimTK(g));
+  spec_.gravity = g;
+}
+
+Eigen::VectorXd CoupledModel::gravityResponse(const core::Vec3& direction) {
+  initialize();
+  const double h = lastStep_;
+  if (!(h > 0)) throw InputError("gravity response: take a step first (it linearises the last step)");
+  if (options_.solver.integrator == fem::Integrator::Trapezoidal)
+    throw InputError("gravity response: only for backward Euler steps (the trapezoidal rule's start-of-step body forces hold the old gravity)");
+  if (!(direction.norm() > 0) || !direction.allFinite()) throw InputError("gravity response: the direction must be a non-zero vector");
+  const core::Vec3 d = direction.normalized();
+  prepareResponse();
+  const int nx = fe_->numDofs(), nu = state_.getNU();
+  // The back-solve takes minus the residuals' derivatives (as for the exciters). FE: the
+  // residual holds -M g (linear in g: exact). Bodies: the residual's change when Simbody's
+  // gravity changes, from the coupling's residual at the converged state (also linear).
+  Eigen::MatrixXd dRf(nx, 1), dRz(nu, 1);
+  dRf.col(0) = fe_->uniformLoad(d);
+  Eigen::VectorXd r0, r1;
+  coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);
+  const core::Vec3 g0 = spec_.gravity;
+  rigid_->gravity.setGravityVector(state_, bodies::toSimTK(g0 + d));
+  coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r1, nullptr);
+  rigid_->gravity.setGravityVector(state_, bodies::toSimTK(g0));
+  coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);  // leaves the state as it was
+  dRz.col(0) = -(r1 - r0);
+  Eigen::MatrixXd dx, dz;
+  solver_->solveLastSystem(dRf, dRz, &dx, &dz);
+  Eigen::VectorXd out(nx + nu);
+  out.head(nx) = dx.col(0) / h;
+  out.tail(nu) = dz.col(0) / h;
+  return out;
+}
+
+Eigen::MatrixXd CoupledModel::excitationResponse() {
+  initialize();
+  const double h = lastStep_;
+  if (!(h > 0)) throw InputError("excitation response: take a step first (it linearises the last step)");
+  const bool trap = options_.solver.integrator == fem::Integrator::Trapezoidal;
+  const int nx = fe_->numDofs(), nu = state_.getNU(), ne = static_cast<int>(exciters_->size());
+  prepareResponse();
   const fem::Vector x = solver_->positions();
   const std::vector<double> a0 = activations_;
   // The elements each exciter's bundles cover: only their forces depend on its activation

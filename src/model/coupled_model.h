@@ -105,6 +105,15 @@ class CoupledModel {
   // per exciter; pressure multipliers held). This is H of the inverse controller.
   Eigen::MatrixXd excitationResponse();
   void setResponsePenaltyScale(double s) { responsePenaltyScale_ = s; }
+  // The same linearisation for the gravity acceleration: the change of the end-of-step
+  // velocities per unit change of gravity (m/s^2) along `direction` (normalised), applied to
+  // the tongue and the bodies over the whole step (the signature of a "gravity missing"
+  // candidate for the diagnosis). Backward Euler only (a trapezoidal step's start-of-step
+  // body forces hold the old gravity).
+  Eigen::VectorXd gravityResponse(const core::Vec3& direction);
+  // Gravity (m/s^2) for the tongue and the bodies from the next step on.
+  void setGravity(const core::Vec3& g);
+  const core::Vec3& gravity() const { return spec_.gravity; }
   int numVelocities() const { return fe_->numDofs() + state_.getNU(); }
 
   // Outputs.
@@ -120,6 +129,7 @@ class CoupledModel {
   const std::vector<int>& fixedNodes() const { return fixedNodes_; }
 
  private:
+  void prepareResponse();  // the factorised system the responses back-solve with
   core::ModelSpec spec_;
   std::string feName_;
   std::unique_ptr<bodies::RigidSystem> rigid_;

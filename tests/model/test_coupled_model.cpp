@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "src/core/error.h"
 #include "src/core/model_loader.h"
 #include "src/model/contact.h"
 #include "src/model/coupled_model.h"
@@ -346,3 +347,47 @@ TEST(CoupledModel, MuscleActivationDynamicsAdvanceWithTheStep) {
   EXPECT_NEAR(mu.getActivation(m.state()), a4 / (1 + h / p.tauDeactivation), 1e-6);
 }
 
+
+TEST(CoupledModel, GravityResponseIsTheLinearisationOfTheStep) {
+  // The diagnosis's "gravity missing" signature: the end-of-step velocities' response to a
+  // change of gravity along a direction, from the step's factorised system, against whole
+  // steps rerun from the same state with gravity changed by 0.05 m/s^2 (soft
+  // incompressibility: the linearisation is exact up to the FD's truncation).
+  core::LoadedModel L = templateModel();
+  for (auto& c : L.spec.components) c.material.incompressibility = "soft";
+  model::CoupledModel m(L);
+  const auto a = activation(m, {{"GGP", 0.2}, {"SL", 0.1}, {"AT", 0.05}});
+  for (int i = 0; i < 2; ++i) m.step(0.01, a);
+  const model::CoupledModel::Snapshot s0 = m.snapshot();
+  m.step(0.01, a);
+  auto velocities = [&]() {
+    Eigen::VectorXd v(m.numVelocities());
+    v.head(m.tongue().numDofs()) = m.solver().velocities();
+    for (int i = 0; i < m.state().getNU(); ++i) v[m.tongue().numDofs() + i] = m.state().getU()[i];
+    return v;
+  };
+  const Eigen::VectorXd v0 = velocities();
+  const core::Vec3 g0 = m.gravity();
+  for (const core::Vec3& dir : {core::Vec3(-1, 0, 0), core::Vec3(0, 0, -1)}) {
+    const Eigen::VectorXd G = m.gravityResponse(dir);
+    const double d = 0.05;
+    m.restore(s0);
+    m.setGravity(g0 + d * dir);
+    m.step(0.01, a);
+    const Eigen::VectorXd fd = (velocities() - v0) / d;
+    m.setGravity(g0);
+    m.restore(s0);
+    m.step(0.01, a);  // back where the response was taken, for the next direction
+    const double err = (G - fd).norm() / fd.norm();
+    // The tongue's share and the bodies' share separately (the bodies feel gravity through
+    // Simbody, the tongue through its mass matrix).
+    const int nx = m.tongue().numDofs();
+    const double errBodies = (G.tail(G.size() - nx) - fd.tail(fd.size() - nx)).norm() / fd.tail(fd.size() - nx).norm();
+    std::printf("gravity response along (%g, %g, %g): |G| = %.4g s, |FD| = %.4g s, relative difference %.3g (bodies %.3g)\n",
+                dir[0], dir[1], dir[2], G.norm(), fd.norm(), err, errBodies);
+    EXPECT_GT(fd.norm(), 1e-4);
+    EXPECT_LT(err, 0.01);
+    EXPECT_LT(errBodies, 0.01);
+  }
+  EXPECT_THROW(m.gravityResponse(core::Vec3::Zero()), orosim::InputError);
+}

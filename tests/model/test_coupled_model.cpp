@@ -204,6 +204,14 @@ TEST(CoupledModel, TrapezoidalConservesTheCoupledEnergy) {
 }
 
 namespace {
+// The end-of-step velocities in the order of the responses' rows: FE DOFs, then mobilities.
+Eigen::VectorXd allVelocities(const model::CoupledModel& m) {
+  Eigen::VectorXd v(m.numVelocities());
+  v.head(m.tongue().numDofs()) = m.solver().velocities();
+  for (int i = 0; i < m.state().getNU(); ++i) v[m.tongue().numDofs() + i] = m.state().getU()[i];
+  return v;
+}
+
 // Column-wise relative difference between H from the factorised step system and finite
 // differences of whole nonlinear steps rerun from the same state with one exciter raised.
 std::map<std::string, double> responseErrors(const std::string& incompressibility) {
@@ -215,12 +223,7 @@ std::map<std::string, double> responseErrors(const std::string& incompressibilit
   const model::CoupledModel::Snapshot s0 = m.snapshot();
   m.step(0.01, a);
   const Eigen::MatrixXd H = m.excitationResponse();
-  auto velocities = [&]() {
-    Eigen::VectorXd v(m.numVelocities());
-    v.head(m.tongue().numDofs()) = m.solver().velocities();
-    for (int i = 0; i < m.state().getNU(); ++i) v[m.tongue().numDofs() + i] = m.state().getU()[i];
-    return v;
-  };
+  auto velocities = [&]() { return allVelocities(m); };
   const Eigen::VectorXd v0 = velocities();
   const double d = 0.002;
   std::map<std::string, double> out;
@@ -360,12 +363,7 @@ TEST(CoupledModel, GravityResponseIsTheLinearisationOfTheStep) {
   for (int i = 0; i < 2; ++i) m.step(0.01, a);
   const model::CoupledModel::Snapshot s0 = m.snapshot();
   m.step(0.01, a);
-  auto velocities = [&]() {
-    Eigen::VectorXd v(m.numVelocities());
-    v.head(m.tongue().numDofs()) = m.solver().velocities();
-    for (int i = 0; i < m.state().getNU(); ++i) v[m.tongue().numDofs() + i] = m.state().getU()[i];
-    return v;
-  };
+  auto velocities = [&]() { return allVelocities(m); };
   const Eigen::VectorXd v0 = velocities();
   const core::Vec3 g0 = m.gravity();
   for (const core::Vec3& dir : {core::Vec3(-1, 0, 0), core::Vec3(0, 0, -1)}) {

@@ -314,8 +314,8 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   const FeSettings& s = model_.settings();
   SolveStats st;
   Vector f;
-  const bool energyConsistent = kind == Kind::Trap && settings_.energyConsistentTrapezoid &&
-                                s.incompressibility != Incompressibility::Hard && fnInternal_.size() == x.size();
+  // attempt() keeps the start-of-step force and energy only where the correction applies.
+  const bool energyConsistent = kind == Kind::Trap && fnInternal_.size() == x.size();
   double storedX = 0;
   bool storedKnown = false;
   SparseMatrix K = model_.pattern(), A = model_.pattern();

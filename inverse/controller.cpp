@@ -252,7 +252,7 @@ ControllerStep InverseController::step(double h) {
     }
     fresh = false;
     out.linearisationSeconds += since(t);
-    if (it == 0 && best == std::numeric_limits<double>::infinity()) {
+    if (best == std::numeric_limits<double>::infinity()) {  // the step's first QP
       trackingScale = trackingNormalisationFactor(A, w);
       best = merit(a, va);
     }

@@ -1,5 +1,4 @@
 #include "src/core/dataset.h"
-#include "src/core/json_text.h"
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -9,6 +8,7 @@
 #include "src/core/dataset_tagged.h"
 #include "src/core/error.h"
 #include "src/core/io_surface.h"
+#include "src/core/json_text.h"
 #include "src/core/nifti.h"
 #include "src/core/surface_ops.h"
 #include "src/core/text_input.h"

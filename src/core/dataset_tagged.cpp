@@ -1,5 +1,4 @@
 #include "src/core/dataset_tagged.h"
-#include "src/core/json_text.h"
 
 #include <cmath>
 #include <filesystem>
@@ -7,6 +6,7 @@
 
 #include "src/core/atomic_file.h"
 #include "src/core/error.h"
+#include "src/core/json_text.h"
 #include "src/core/text_input.h"
 
 namespace orosim::core {

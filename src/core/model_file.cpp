@@ -1,6 +1,4 @@
-#include "src/core/json_text.h"
 #include "src/core/model_file.h"
-#include "src/core/text_input.h"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -12,6 +10,7 @@
 
 #include "src/core/atomic_file.h"
 #include "src/core/error.h"
+#include "src/core/json_text.h"
 
 namespace orosim::core {
 

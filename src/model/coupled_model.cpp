@@ -225,12 +225,11 @@ Eigen::VectorXd CoupledModel::gravityResponse(const core::Vec3& direction) {
   Eigen::MatrixXd dRf(nx, 1), dRz(nu, 1);
   dRf.col(0) = fe_->uniformLoad(d);
   Eigen::VectorXd r0, r1;
-  coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);
   const core::Vec3 g0 = spec_.gravity;
   rigid_->gravity.setGravityVector(state_, bodies::toSimTK(g0 + d));
   coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r1, nullptr);
   rigid_->gravity.setGravityVector(state_, bodies::toSimTK(g0));
-  coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);  // leaves the state as it was
+  coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);  // and the state is realised at g0 again
   dRz.col(0) = -(r1 - r0);
   Eigen::MatrixXd dx, dz;
   solver_->solveLastSystem(dRf, dRz, &dx, &dz);

@@ -174,13 +174,22 @@ void FeSolver::setCoupling(BoundaryCoupling* c) {
   for (std::size_t k = 0; k < drivenDofs_.size(); ++k) x_[drivenDofs_[k]] = xPrescribed_[drivenDofs_[k]] = xc[k];
 }
 
-void FeSolver::couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B) {
+void FeSolver::couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B, const Vector& x) {
   // W = A_fc J and J' A_cc J, accumulated on transposes (contiguous columns of nz values).
   const int nz = static_cast<int>(J.cols());
   const double* av = A.valuePtr();
   const Eigen::MatrixXd Jt = J.transpose();
   Eigen::MatrixXd Wt = Eigen::MatrixXd::Zero(nz, static_cast<Eigen::Index>(free_.size()));
   for (const Entry& e : fcEntries_) Wt.col(e.row) += av[e.k] * Jt.col(e.col);
+  // Force terms that also depend on z (a muscle from a free node to a body): their part of
+  // the free rows' derivative, scaled like K in the step matrix.
+  std::vector<CouplingRow> rows;
+  for (const ForceTerm* t : terms_) t->couplingDerivative(x, &rows);
+  for (const CouplingRow& r : rows) {
+    if (r.d.size() != nz) throw InputError("FE solver: a force term's coupling derivative has the wrong size");
+    if (r.dof >= 0 && r.dof < static_cast<int>(freeIndex_.size()) && freeIndex_[r.dof] >= 0)
+      Wt.col(freeIndex_[r.dof]) += lastCk_ * r.d.transpose();
+  }
   W_ = Wt.transpose();
   Eigen::MatrixXd Tt = Eigen::MatrixXd::Zero(nz, J.rows());  // (A_cc J)'
   for (const Entry& e : ccEntries_) Tt.col(e.row) += av[e.k] * Jt.col(e.col);
@@ -261,7 +270,7 @@ void FeSolver::relinearize(double penaltyScale) {
     Vector f;
     K = model_.pattern();
     model_.assemble(x_, &f, &K);
-    for (ForceTerm* t : terms_) t->add(x_, f, &K);
+    addTerms(x_, f, &K);
   }
   formStepMatrix(K, lastCm_, lastCk_, lastCd_, A);
   reduce(A);
@@ -272,7 +281,7 @@ void FeSolver::relinearize(double penaltyScale) {
     Vector r;
     Eigen::MatrixXd B;
     coupling_->residual(drivenPart(lastResidual_), lambdaC_, &r, &B);
-    couplingSchur(A, coupling_->drivenJacobian(), B);
+    couplingSchur(A, coupling_->drivenJacobian(), B, x_);
   }
 }
 
@@ -316,6 +325,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
   Vector f;
   // attempt() keeps the start-of-step force and energy only where the correction applies.
   const bool energyConsistent = kind == Kind::Trap && fnInternal_.size() == x.size();
+  const bool nonConservative = energyConsistent && anyNonConservativeTerm();
   double storedX = 0;
   bool storedKnown = false;
   SparseMatrix K = model_.pattern(), A = model_.pattern();
@@ -394,7 +404,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     } else try {
       reuseLastAssembly_ = false;
       storedX = model_.assemble(x, &f, withK ? &K : nullptr);
-      for (ForceTerm* t : terms_) storedX += t->add(x, f, withK ? &K : nullptr);
+      storedX += addTerms(x, f, withK ? &K : nullptr);
       storedKnown = true;
     } catch (const InvertedElement&) {
       if (!pending || lsIter > 30) throw;
@@ -412,7 +422,9 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       const double d2 = d.squaredNorm();
       if (d2 > 1e-28 * length_ * length_) {
         if (!storedKnown) storedX = storedEnergy(x);
-        const double c = (storedX - storedN_ - 0.5 * (fnInternal_ + f).dot(d)) / d2;
+        // Only the conservative forces: the others (fnInternal_ holds none) enter as the plain average.
+        const double fd = nonConservative ? (f - nonConservativeForce(x)).dot(d) : f.dot(d);
+        const double c = (storedX - storedN_ - 0.5 * (fnInternal_.dot(d) + fd)) / d2;
         R += c * d;
       }
     }
@@ -453,7 +465,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     }
     if (pending) lastStep = alpha * std::max(dx.lpNorm<Eigen::Infinity>(), nz ? dz.lpNorm<Eigen::Infinity>() : 0.0);
     pending = false;
-    core::logDebug() << "newton " << solves << ": residual " << rn << " N, last update " << lastStep << " m"
+    core::logDebug() << "newton " << solves << ": residual " << rn << " N (bodies " << (coupling_ ? rTot.norm() : 0.0) << "), alpha " << alpha << ", last update " << lastStep << " m"
                      << (coupling_ ? ", constraint error " + std::to_string(phiErr) + " m" : std::string());
     // Tolerances. The tight one refers to the step: its first residual, or the internal
     // forces there when larger (a step that starts nearly at rest is not solved to
@@ -511,7 +523,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     if (refactor) {
       if (!withK && !chord) {
         model_.assemble(x, &f, &K);
-        for (ForceTerm* t : terms_) t->add(x, f, &K);
+        addTerms(x, f, &K);
       }
       formStepMatrix(withK || !chord ? K : Kn_, cm, ck, cd, A);
       reduce(A);
@@ -519,7 +531,7 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
       if (!lin_.factorize(Aff_)) throw Diverged{solves, rn};
       if (coupling_) {
         if (!freshB) coupling_->residual(drivenPart(R), lambdaC_, &rTot, &B);
-        couplingSchur(A, coupling_->drivenJacobian(), B);
+        couplingSchur(A, coupling_->drivenJacobian(), B, x);
         factorThisAttempt_ = true;
       }
       Afull_ = A;
@@ -554,6 +566,7 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
   Vector x = x_;
   if (kind != Kind::Static) x += h * v_;
   for (int d : fixedDofs_) x[d] = xTarget[d];
+  for (ForceTerm* t : terms_) t->beginStep(kind == Kind::Static ? 0.0 : h, kind == Kind::Trap, xn, vn);
   if (coupling_) {
     coupling_->beginStep(kind == Kind::Static ? 0.0 : h, kind == Kind::Trap);
     z_ = coupling_->predictor();  // the multipliers start from the last step's
@@ -576,7 +589,7 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
       Kn_ = lastK_;
     } else {
       model_.assemble(xn, &f, &Kn_);
-      for (ForceTerm* t : terms_) t->add(xn, f, &Kn_);
+      addTerms(xn, f, &Kn_);
     }
     if (fs.stiffnessDamping != 0) {
       // D(x_n) with the activations of the state at t_n (those of the step that ended there,
@@ -598,7 +611,7 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
     if (kind == Kind::Trap) {
       Fn = model_.gravityForce() + fext_ - f - fs.massDamping * (model_.massMatrix() * vn) - fs.stiffnessDamping * (Dn_ * vn);
       if (settings_.energyConsistentTrapezoid && fs.incompressibility != Incompressibility::Hard) {
-        fnInternal_ = f;
+        fnInternal_ = anyNonConservativeTerm() ? Vector(f - nonConservativeForce(xn)) : f;
         storedN_ = storedEnergy(xn);
       } else {
         fnInternal_.resize(0);
@@ -670,7 +683,7 @@ SolveStats FeSolver::attempt(double h, Kind kind, const Vector& xTarget) {
     if (model_.penaltyBulkModulus() == kappa0) {
       Vector f;
       model_.assemble(x, &f, &lastK_);
-      for (ForceTerm* t : terms_) t->add(x, f, &lastK_);
+      addTerms(x, f, &lastK_);
     }
   }
   if (kind == Kind::BE) v_ = (x - xn) / h;
@@ -836,11 +849,29 @@ Vector FeSolver::reactionForces() const {
   return r;
 }
 
+double FeSolver::addTerms(const Vector& x, Vector& f, SparseMatrix* K) const {
+  double e = 0;
+  for (ForceTerm* t : terms_) e += t->add(x, f, K);
+  return e;
+}
+
+Vector FeSolver::nonConservativeForce(const Vector& x) const {
+  Vector g = Vector::Zero(x.size());
+  for (ForceTerm* t : terms_)
+    if (!t->conservative()) t->add(x, g, nullptr);
+  return g;
+}
+
+bool FeSolver::anyNonConservativeTerm() const {
+  for (const ForceTerm* t : terms_)
+    if (!t->conservative()) return true;
+  return false;
+}
+
 double FeSolver::storedEnergy(const Vector& x) const {
   double stored = model_.assemble(x, nullptr, nullptr);
   Vector f = Vector::Zero(model_.numDofs());
-  for (ForceTerm* t : terms_) stored += t->add(x, f, nullptr);
-  return stored;
+  return stored + addTerms(x, f, nullptr);
 }
 
 double FeSolver::totalEnergy() const {

@@ -151,7 +151,7 @@ class FeSolver {
   SolveStats newton(double h, Kind kind, Vector& x, const Vector& xn, const Vector& vn, const Vector& Fn);
   // Coupled Newton pieces: Schur complement on the coupling's unknowns (after a refactor) and
   // the bordered solve for one Newton direction.
-  void couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B);
+  void couplingSchur(const SparseMatrix& A, const Eigen::MatrixXd& J, const Eigen::MatrixXd& B, const Vector& x);
   void couplingDirection(const Vector& Rf, const Vector& rTot, const Vector& phi, const Eigen::MatrixXd& G, Vector& dx,
                          Vector& dz, Vector& lambda) const;
   // The bordered solve for several right-hand sides (columns): dx_f, dz and the multiplier
@@ -173,6 +173,11 @@ class FeSolver {
   double storedN_ = 0;
   // Stored energy of the FE model and the force terms at x (forces and tangents unchanged).
   double storedEnergy(const Vector& x) const;
+  // The force terms at x added to f (and K); returns their stored energy.
+  double addTerms(const Vector& x, Vector& f, SparseMatrix* K) const;
+  // The non-conservative terms' part of f at x (ForceTerm::conservative).
+  Vector nonConservativeForce(const Vector& x) const;
+  bool anyNonConservativeTerm() const;
   double t_ = 0;
   std::vector<bool> constrained_;
   std::vector<int> free_, fixedDofs_, freeIndex_;

@@ -1,5 +1,6 @@
 // The point-to-point muscles of a model file on a RigidSystem.
 #pragma once
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -10,7 +11,12 @@
 namespace orosim::muscles {
 
 MuscleParams muscleParams(const core::PointMuscleSpec& m);
-// One PointMuscle per enabled muscle of the spec, in spec order.
-std::vector<std::unique_ptr<PointMuscle>> addModelMuscles(bodies::RigidSystem& rs, const core::ModelSpec& spec);
+// Where a muscle end on an FE component (MuscleEndpoint::node) is kept: the caller owns the
+// point and updates it (src/model/coupled_model.cpp).
+using ExternalEnd = std::function<const ExternalPoint*(const core::PointMuscleSpec&, const core::MuscleEndpoint&)>;
+// One PointMuscle per enabled muscle of the spec, in spec order. Without `external`, a
+// muscle ending on an FE component is an InputError (only the coupled model can drive it).
+std::vector<std::unique_ptr<PointMuscle>> addModelMuscles(bodies::RigidSystem& rs, const core::ModelSpec& spec,
+                                                          const ExternalEnd& external = {});
 
 }  // namespace orosim::muscles

@@ -21,6 +21,7 @@ class PointMuscle::MuscleForceImpl : public Force::Custom::Implementation {
   }
 
   const MuscleParams& params() const { return p_; }
+  const std::vector<PathPoint>& path() const { return path_; }
 
   void realizeTopology(State& s) const override {
     actIndex_ = forces_.allocateDiscreteVariable(s, Stage::Dynamics, new Value<Real>(0.0));
@@ -79,15 +80,21 @@ class PointMuscle::MuscleForceImpl : public Force::Custom::Implementation {
     for (std::size_t k = 0; k + 1 < path_.size(); ++k) {
       const Vec3 d = point(s, k + 1) - point(s, k);
       const Vec3 f = F * d / d.norm();  // pulls point k towards k+1 and k+1 towards k
-      path_[k].body.applyForceToBodyPoint(s, path_[k].station, f, bodyForces);
-      path_[k + 1].body.applyForceToBodyPoint(s, path_[k + 1].station, -f, bodyForces);
+      if (!path_[k].external) path_[k].body.applyForceToBodyPoint(s, path_[k].station, f, bodyForces);
+      if (!path_[k + 1].external) path_[k + 1].body.applyForceToBodyPoint(s, path_[k + 1].station, -f, bodyForces);
     }
   }
   Real calcPotentialEnergy(const State&) const override { return 0; }  // not conservative
 
  private:
-  Vec3 point(const State& s, std::size_t k) const { return path_[k].body.findStationLocationInGround(s, path_[k].station); }
-  Vec3 velocity(const State& s, std::size_t k) const { return path_[k].body.findStationVelocityInGround(s, path_[k].station); }
+  Vec3 point(const State& s, std::size_t k) const {
+    const PathPoint& p = path_[k];
+    return p.external ? p.external->position : p.body.findStationLocationInGround(s, p.station);
+  }
+  Vec3 velocity(const State& s, std::size_t k) const {
+    const PathPoint& p = path_[k];
+    return p.external ? p.external->velocity : p.body.findStationVelocityInGround(s, p.station);
+  }
 
   GeneralForceSubsystem& forces_;
   std::vector<PathPoint> path_;
@@ -101,6 +108,7 @@ PointMuscle::PointMuscle(GeneralForceSubsystem& forces, const std::vector<PathPo
 
 const PointMuscle::MuscleForceImpl& PointMuscle::impl() const { return dynamic_cast<const MuscleForceImpl&>(getImplementation()); }
 const MuscleParams& PointMuscle::params() const { return impl().params(); }
+const std::vector<PathPoint>& PointMuscle::path() const { return impl().path(); }
 void PointMuscle::setActivation(State& s, double a) const { impl().setExcitation(s, a); }
 double PointMuscle::getActivation(const State& s) const { return impl().activation(s); }
 double PointMuscle::getExcitation(const State& s) const { return impl().excitation(s); }

@@ -31,9 +31,17 @@ struct MuscleParams {
   double tauActivation = 0.015, tauDeactivation = 0.050, minActivation = 0.0;
 };
 
+// A path point that is not on a Simbody body (an FE node): whoever owns it keeps its world
+// position and velocity current, and applies the muscle's pull there itself (the muscle
+// applies body forces at body points only; src/model/node_muscles.h does the FE side).
+struct ExternalPoint {
+  SimTK::Vec3 position{0}, velocity{0};
+};
+
 struct PathPoint {
   SimTK::MobilizedBody body;
   SimTK::Vec3 station;  // in the body frame
+  const ExternalPoint* external = nullptr;  // when set, the point is that one (body unused)
 };
 
 class PointMuscle : public SimTK::Force::Custom {
@@ -41,6 +49,7 @@ class PointMuscle : public SimTK::Force::Custom {
   PointMuscle(SimTK::GeneralForceSubsystem& forces, const std::vector<PathPoint>& path, const MuscleParams& p);
 
   const MuscleParams& params() const;
+  const std::vector<PathPoint>& path() const;
   // Activation (or, with activation dynamics, the excitation) in [0, 1] for this State.
   void setActivation(SimTK::State& s, double a) const;
   double getActivation(const SimTK::State& s) const;

@@ -209,8 +209,13 @@ core::LoadedModel transferFunctionality(const core::LoadedModel& templ, const co
   // Point-to-point muscles.
   for (core::PointMuscleSpec& m : spec.muscles) {
     const double L0 = pathLength(m);
-    m.origin.point = movePoint(m.origin.body, m.origin.point);
-    m.insertion.point = movePoint(m.insertion.body, m.insertion.point);
+    for (core::MuscleEndpoint* e : {&m.origin, &m.insertion}) {
+      const auto c = out.components.find(e->body);
+      if (c != out.components.end() && e->node >= 0 && e->node < static_cast<int>(c->second.nodes.size()))
+        e->point = c->second.nodes[e->node];  // an end on an FE node goes with the node
+      else
+        e->point = movePoint(e->body, e->point);
+    }
     for (auto& v : m.via) v.point = movePoint(v.body, v.point), ++rep.viaPoints;
     const double L1 = pathLength(m);
     if (L0 > 0 && L1 > 0) {

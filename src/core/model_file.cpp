@@ -151,14 +151,26 @@ FileRef readFileRef(Obj o) {
 MuscleEndpoint readEndpoint(Obj o) {
   MuscleEndpoint e;
   e.body = o.str("body", "ground");
-  e.point = o.vec3("point");
+  if (o.has("node")) {
+    const json& v = o.raw("node");
+    if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() > 1000000000)
+      o.fail("node", "expected a node index (an integer >= 0)");
+    e.node = static_cast<int>(v.get<long long>());
+    e.point = o.vec3("point", Vec3::Zero());  // the loader sets it to the node's position
+  } else {
+    e.point = o.vec3("point");
+  }
   o.finish();
   return e;
 }
 
 json vec(const Vec3& v) { return json::array({v[0], v[1], v[2]}); }
 json fileRef(const FileRef& f) { return json{{"file", f.file}, {"unit", f.unit}}; }
-json endpoint(const MuscleEndpoint& e) { return json{{"body", e.body}, {"point", vec(e.point)}}; }
+json endpoint(const MuscleEndpoint& e) {
+  json j{{"body", e.body}, {"point", vec(e.point)}};
+  if (e.node >= 0) j["node"] = e.node;
+  return j;
+}
 
 }  // namespace
 
@@ -387,8 +399,16 @@ void validateModel(const ModelSpec& m, const std::string& src) {
   for (const auto& mu : m.muscles) {
     unique("muscle", mu.name);
     actuators.insert(mu.name);
-    for (const MuscleEndpoint* e : {&mu.origin, &mu.insertion})
-      if (!isBody(e->body)) fail("muscle '" + mu.name + "': body '" + e->body + "' is not ground or a body");
+    for (const MuscleEndpoint* e : {&mu.origin, &mu.insertion}) {
+      if (!isBody(e->body) && !m.component(e->body))
+        fail("muscle '" + mu.name + "': body '" + e->body + "' is not ground, a body or an FE component");
+      if (e->node >= 0 && !m.component(e->body))
+        fail("muscle '" + mu.name + "': 'node' is for an end on an FE component; '" + e->body + "' is a body");
+    }
+    if (m.component(mu.origin.body) && m.component(mu.insertion.body))
+      fail("muscle '" + mu.name + "': both ends are on FE components (model that as a bundle of the component)");
+    for (const MuscleEndpoint& v : mu.via)
+      if (!isBody(v.body)) fail("muscle '" + mu.name + "': via point body '" + v.body + "' is not ground or a body");
   }
   for (const auto& e : m.exciters) {
     unique("exciter", e.name);

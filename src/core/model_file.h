@@ -85,8 +85,11 @@ struct JointSpec {
 };
 
 struct MuscleEndpoint {
-  std::string body = "ground";
-  Vec3 point = Vec3::Zero();  // world coordinates in the rest posture
+  std::string body = "ground";  // a body, ground, or (origin or insertion only) an FE component
+  Vec3 point = Vec3::Zero();    // world coordinates in the rest posture
+  // On an FE component: the node the muscle pulls on. Given in the file, or found by the
+  // loader as the node at `point` (within 1 mm), which then sets `point` to that node.
+  int node = -1;
 };
 
 struct PointMuscleSpec {

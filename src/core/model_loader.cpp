@@ -71,6 +71,28 @@ LoadedModel loadModel(const std::string& modelPath) {
       throw InputError(modelPath + ": attachment '" + a.name + "': node set '" + a.nodeSet + "' is missing or empty in component '" +
                        a.component + "'");
   }
+  // Muscle ends on FE components: the node, given or at the point.
+  for (PointMuscleSpec& mu : L.spec.muscles)
+    for (MuscleEndpoint* e : {&mu.origin, &mu.insertion}) {
+      const auto c = L.components.find(e->body);
+      if (c == L.components.end()) continue;
+      const std::vector<Vec3>& nodes = c->second.nodes;
+      const std::string where = modelPath + ": muscle '" + mu.name + "': end on component '" + e->body + "'";
+      if (e->node >= static_cast<int>(nodes.size()))
+        throw InputError(where + ": node " + std::to_string(e->node) + " is not in the mesh (" + std::to_string(nodes.size()) +
+                         " nodes)");
+      if (e->node < 0) {
+        int best = 0;
+        for (int n = 1; n < static_cast<int>(nodes.size()); ++n)
+          if ((nodes[n] - e->point).squaredNorm() < (nodes[best] - e->point).squaredNorm()) best = n;
+        const double d = (nodes[best] - e->point).norm();
+        if (d > 1e-3)
+          throw InputError(where + ": the point is " + std::to_string(d * 1e3) + " mm from the nearest node (" +
+                           std::to_string(best) + "); expected a point on a node (within 1 mm) or a 'node' index");
+        e->node = best;
+      }
+      e->point = nodes[e->node];
+    }
   for (const BodySpec& b : L.spec.bodies)
     if (b.surface) L.bodySurfaces[b.name] = loadSurface(modelPath, *b.surface);
   for (const SurfaceSpec& s : L.spec.surfaces) L.surfaces[s.name] = loadSurface(modelPath, s.file);

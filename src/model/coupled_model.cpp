@@ -8,6 +8,7 @@
 #include "muscles/model_muscles.h"
 #include "src/core/error.h"
 #include "src/model/contact.h"
+#include "src/model/node_muscles.h"
 
 namespace orosim::model {
 
@@ -35,7 +36,14 @@ CoupledModel::CoupledModel(const core::LoadedModel& L, const CoupledOptions& o)
   feName_ = cs.name;
   const core::VolumeMesh& mesh = L.components.at(cs.name);
   rigid_ = std::make_unique<bodies::RigidSystem>(spec_);
-  muscles_ = muscles::addModelMuscles(*rigid_, spec_);
+  muscles_ = muscles::addModelMuscles(*rigid_, spec_, [&](const core::PointMuscleSpec& mu, const core::MuscleEndpoint& e) {
+    if (e.node < 0 || e.node >= static_cast<int>(mesh.nodes.size()))
+      throw InputError(L.path + ": muscle '" + mu.name + "': its end on '" + e.body + "' names no node of the mesh");
+    muscles::ExternalPoint& p = nodePoints_.emplace_back();
+    p.position = SimTK::Vec3(mesh.nodes[e.node][0], mesh.nodes[e.node][1], mesh.nodes[e.node][2]);
+    nodeEnds_.push_back({mu.name, e.node, &p});
+    return &p;
+  });
   fe_ = fem::buildComponent(cs, mesh, spec_.gravity, L.path);
   exciters_ = std::make_unique<muscles::ExciterSet>(spec_, fe_.get(), muscles_);
   activations_.assign(exciters_->size(), 0.0);
@@ -61,6 +69,10 @@ CoupledModel::CoupledModel(const core::LoadedModel& L, const CoupledOptions& o)
         attachments_.push_back({n, rigid_->body(a.body), rigid_->stationOf(a.body, mesh.nodes[n])});
     }
   }
+  for (const NodeEnd& e : nodeEnds_)
+    if (owner.count(e.node))
+      throw InputError(L.path + ": muscle '" + e.muscle + "': node " + std::to_string(e.node) + " of '" + cs.name +
+                       "' is attached to '" + owner.at(e.node) + "'; a muscle on the tongue must end on a free node");
   if (o.contact) {
     auto it = L.surfaces.end();
     for (const core::SurfaceSpec& s : spec_.surfaces)
@@ -87,6 +99,16 @@ void CoupledModel::initialize() {
   if (options_.contact) {
     contact_ = std::make_unique<PalateContact>(*fe_, palate_, options_.contactStiffness);
     solver_->addForceTerm(contact_.get());
+  }
+  if (!nodeEnds_.empty()) {
+    std::vector<NodeMuscles::End> ends;
+    for (const NodeEnd& e : nodeEnds_) {
+      const auto m = std::find_if(muscles_.begin(), muscles_.end(), [&](const auto& p) { return p->params().name == e.muscle; });
+      ends.push_back({m->get(), e.node, e.point});
+    }
+    nodeMuscles_ = std::make_unique<NodeMuscles>(*coupling_, rigid_->system, state_, std::move(ends));
+    nodeMuscles_->sync(solver_->positions(), solver_->velocities());
+    solver_->addForceTerm(nodeMuscles_.get());
   }
   initialized_ = true;
 }
@@ -181,6 +203,7 @@ CoupledModel::Snapshot CoupledModel::snapshot() const {
 
 void CoupledModel::restore(const Snapshot& s) {
   solver_->setState(s.x, s.v);
+  if (nodeMuscles_) nodeMuscles_->sync(s.x, s.v);
   solver_->setTime(s.t);
   fe_->setPressureMultipliers(s.pressure);
   coupling_->restoreState(s.bodies);
@@ -266,6 +289,13 @@ Eigen::MatrixXd CoupledModel::excitationResponse() {
   Eigen::MatrixXd dRf = Eigen::MatrixXd::Zero(nx, ne), dRz = Eigen::MatrixXd::Zero(nu, ne);
   const double delta = 1e-3;
   fem::Vector f0, f1;
+  // Muscles ending on tongue nodes: their pull on the nodes (the FE side of the point muscles).
+  const auto nodePull = [&]() {
+    fem::Vector g = fem::Vector::Zero(nx);
+    if (nodeMuscles_) nodeMuscles_->add(x, g, nullptr);
+    return g;
+  };
+  const fem::Vector g0 = nodePull();
   for (int k = 0; k < ne; ++k) {
     // Forces are affine in each activation (active fibre stress and activation stiffening
     // scale with it), so a one-sided difference is exact up to round-off; step away from
@@ -286,6 +316,7 @@ Eigen::MatrixXd CoupledModel::excitationResponse() {
       Eigen::VectorXd r1;
       coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r1, nullptr);
       dRz.col(k) = -(r1 - r0) / d;
+      if (nodeMuscles_) dRf.col(k) -= (trap ? 0.5 : 1.0) * (nodePull() - g0) / d;
     }
     exciters_->apply(a0, fe_.get(), &state_, muscles_);
   }

@@ -10,6 +10,7 @@
 #pragma once
 #include <Simbody.h>
 
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -26,6 +27,7 @@
 namespace orosim::model {
 
 class PalateContact;
+class NodeMuscles;
 
 // Gravity by posture, with the model file's magnitude: "upright" (the model file's vector),
 // "supine" (MRI: -x, the head lying on its back) or "off". InputError for other names.
@@ -79,6 +81,8 @@ class CoupledModel {
   const muscles::ExciterSet& exciters() const { return *exciters_; }
   const std::vector<std::unique_ptr<muscles::PointMuscle>>& muscles() const { return muscles_; }
   PalateContact* contact() { return contact_.get(); }
+  // The FE side of the point muscles that end on tongue nodes (nullptr when none do).
+  NodeMuscles* nodeMuscles() { return nodeMuscles_.get(); }
 
   // Sets the exciter activations (one per exciter, in [0, 1]) and advances by h.
   StepStats step(double h, const std::vector<double>& activations);
@@ -139,6 +143,16 @@ class CoupledModel {
   std::unique_ptr<RigidCoupling> coupling_;
   std::unique_ptr<muscles::ExciterSet> exciters_;
   std::unique_ptr<PalateContact> contact_;
+  // Muscle ends on tongue nodes: the points the Simbody muscles see (kept at the nodes by
+  // nodeMuscles_), with their muscle (by name until the muscles exist) and node.
+  std::deque<muscles::ExternalPoint> nodePoints_;
+  struct NodeEnd {
+    std::string muscle;
+    int node;
+    muscles::ExternalPoint* point;
+  };
+  std::vector<NodeEnd> nodeEnds_;
+  std::unique_ptr<NodeMuscles> nodeMuscles_;
   std::vector<NodeAttachment> attachments_;
   std::vector<int> fixedNodes_;
   SimTK::State state_;

@@ -101,21 +101,30 @@ Eigen::VectorXd RigidCoupling::drivenVelocities() const {
   return v;
 }
 
-Eigen::MatrixXd RigidCoupling::drivenJacobian() const {
+Eigen::MatrixXd RigidCoupling::stationsJacobian(const SimTK::Array_<SimTK::MobilizedBodyIndex>& bodies,
+                                                const SimTK::Array_<SimTK::Vec3>& stations) const {
   system_.realize(s_, Stage::Position);
+  Eigen::MatrixXd J(3 * bodies.size(), nu_);
+  if (bodies.empty()) return J;
+  SimTK::Matrix JS;
+  matter_.calcStationJacobian(s_, bodies, stations, JS);
+  for (int r = 0; r < JS.nrow(); ++r)
+    for (int c = 0; c < nu_; ++c) J(r, c) = JS(r, c);
+  return J * incrementMap();
+}
+
+Eigen::MatrixXd RigidCoupling::drivenJacobian() const {
   SimTK::Array_<SimTK::MobilizedBodyIndex> bodies;
   SimTK::Array_<SimTK::Vec3> stations;
   for (const NodeAttachment& a : nodes_) {
     bodies.push_back(a.body.getMobilizedBodyIndex());
     stations.push_back(a.station);
   }
-  Eigen::MatrixXd J(3 * nodes_.size(), nu_);
-  if (nodes_.empty()) return J;
-  SimTK::Matrix JS;
-  matter_.calcStationJacobian(s_, bodies, stations, JS);
-  for (int r = 0; r < JS.nrow(); ++r)
-    for (int c = 0; c < nu_; ++c) J(r, c) = JS(r, c);
-  return J * incrementMap();
+  return stationsJacobian(bodies, stations);
+}
+
+Eigen::MatrixXd RigidCoupling::stationJacobian(const SimTK::MobilizedBody& body, const SimTK::Vec3& station) const {
+  return stationsJacobian({body.getMobilizedBodyIndex()}, {station});
 }
 
 Eigen::MatrixXd RigidCoupling::incrementMap() const {

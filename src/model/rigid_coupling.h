@@ -45,6 +45,9 @@ class RigidCoupling : public fem::BoundaryCoupling {
   Eigen::VectorXd drivenPositions() const override;
   Eigen::VectorXd drivenVelocities() const override;
   Eigen::MatrixXd drivenJacobian() const override;
+  // d(station position)/dz at the trial configuration (3 x numUnknowns): a point fixed on a
+  // body, e.g. a muscle's end (src/model/node_muscles.h).
+  Eigen::MatrixXd stationJacobian(const SimTK::MobilizedBody& body, const SimTK::Vec3& station) const;
   void residual(const Eigen::VectorXd& Rc, const Eigen::VectorXd& lambda, Eigen::VectorXd* r, Eigen::MatrixXd* B) override;
   void constraints(Eigen::VectorXd* phi, Eigen::MatrixXd* G) const override;
   void endStep(const Eigen::VectorXd& z, const Eigen::VectorXd& lambda) override;
@@ -67,6 +70,8 @@ class RigidCoupling : public fem::BoundaryCoupling {
   Eigen::VectorXd bodyResidual(const Eigen::VectorXd& z, const Eigen::VectorXd& Rc, const Eigen::VectorXd& lambda);
   void applyIncrement(const Eigen::VectorXd& z);
   Eigen::MatrixXd incrementMap() const;  // du/dz at the trial configuration
+  Eigen::MatrixXd stationsJacobian(const SimTK::Array_<SimTK::MobilizedBodyIndex>& bodies,
+                                   const SimTK::Array_<SimTK::Vec3>& stations) const;
   SimTK::Vector generalisedForce(const SimTK::State& s) const;  // F(q, u)
 
   const SimTK::MultibodySystem& system_;

@@ -31,6 +31,8 @@ Command addMotionCommand(CLI::App& app) {
   sub->add_option("--source", o->source, "fields (the dataset's T(1->n) fields) or tagged (HARP on the tagged slices + demons "
                                          "on cine + E-IDEA)")->capture_default_str();
   sub->add_option("--harp-stride", o->stride, "tagged: every N-th HARP pixel per direction into E-IDEA")->capture_default_str();
+  sub->add_option("--harp", o->harp, "tagged: HARP tracker, chain (each pixel back to TF1 frame by frame) or sweep (forward in time, each step predicted from the last two frames)")->capture_default_str();
+  sub->add_option("--harp-gate", o->harpGate, "tagged: drop HARP samples this many tag periods from the surface-only (demons) field; 0: keep all")->capture_default_str();
   sub->add_flag("--linear-eidea", o->linearFit, "tagged: the linear divergence-free spline instead of the incompressible flow fit");
   sub->add_flag("--no-jaw", o->noJaw, "No jaw marker targets even when the dataset has lower-lip/chin points");
   sub->add_option("--jaw-body", o->jawBody, "The model's body whose markers follow the fitted jaw motion")->capture_default_str();
@@ -60,6 +62,10 @@ int runMotion(const MotionJob& job) {
     motion::TaggedMotionOptions to;
     to.stride = o->stride;
     to.linear = o->linearFit;
+    if (o->harp != "sweep" && o->harp != "chain") throw InputError("motion: --harp '" + o->harp + "' (expected sweep or chain)");
+    if (!(o->harpGate >= 0)) throw InputError("motion: --harp-gate must be >= 0 (tag periods)");
+    to.harpSweep = o->harp == "sweep";
+    to.harpGate = o->harpGate;
     m = motion::datasetTaggedMotion(d, tongue, mo, to, &tr);
   } else {
     throw InputError("motion: --source '" + o->source + "' (expected fields or tagged)");

@@ -29,6 +29,8 @@ int runAcoustics(const AcousticsJob& job);
 struct MotionJob {
   std::string speaker, model, out, interpolation = "linear", source = "fields", jawBody = "mandible";
   bool noJaw = false, linearFit = false;
+  std::string harp = "chain";  // chain or sweep (motion::TaggedMotionOptions::harpSweep)
+  double harpGate = 0;
   int stride = 3;
   int points = 40;
   bool left = false, keyFrames = false;

@@ -37,7 +37,7 @@ nlohmann::ordered_json defaultRunConfig() {
   json c;
   c["register"] = {{"surface_tolerance_mm", 0.3}, {"orientation_search", true}};
   c["motion"] = {{"source", "fields"},      {"points", 40},          {"left_half", false},   {"radius_mm", 2.0},
-                 {"key_frames_only", false}, {"interpolation", "linear"}, {"jaw", true},     {"harp_stride", 3}};
+                 {"key_frames_only", false}, {"interpolation", "linear"}, {"jaw", true},     {"harp_stride", 3}, {"harp", "chain"}, {"harp_gate", 0.0}};
   c["inverse"] = {{"step_s", 0.01},           {"qp", "ipopt"},         {"weights", w.str()},
                   {"damping_form", "rate"},   {"max_iterations", cs.maxIterations}, {"tolerance", cs.tolerance},
                   {"contact", false},         {"gravity", "off"},      {"vtu_every", 1},
@@ -177,6 +177,7 @@ void validateRunConfig(const json& c, const std::string& path) {
   };
   oneOf("motion", "source", {"fields", "tagged"});
   oneOf("motion", "interpolation", {"linear", "cubic"});
+  oneOf("motion", "harp", {"chain", "sweep"});
   oneOf("inverse", "qp", {"ipopt", "boxqp"});
   oneOf("inverse", "damping_form", {"rate", "artisynth"});
   oneOf("inverse", "interpolation", {"cubic", "linear"});
@@ -185,6 +186,7 @@ void validateRunConfig(const json& c, const std::string& path) {
   positive("motion", "points", false);
   positive("motion", "radius_mm", true);
   positive("motion", "harp_stride", false);
+  positive("motion", "harp_gate", true);
   positive("inverse", "step_s", false);
   positive("inverse", "max_iterations", false);
   positive("inverse", "tolerance", true);
@@ -307,6 +309,8 @@ int runPipeline(const RunJob& job) {
            m.interpolation = cm["interpolation"].get<std::string>();
            m.noJaw = !cm["jaw"].get<bool>();
            m.stride = cm["harp_stride"].get<int>();
+           m.harp = cm["harp"].get<std::string>();
+           m.harpGate = cm["harp_gate"].get<double>();
            runMotion(m);
          });
   // 4. Inverse simulation over all TFs (resumes an interrupted run of the same key).

@@ -287,12 +287,28 @@ HarpTrack HarpSlice::track(const Eigen::Vector3d& world) const {
   return out;
 }
 
-DenseReference HarpSlice::denseReference(int t) const {
-  if (t < 0 || t >= numFrames())
-    throw InputError("HARP dense reference: frame " + std::to_string(t) + " out of range 0.." +
-                     std::to_string(numFrames() - 1));
-  const HarpFrame& ft = frames_[std::size_t(t)];
-  const int w = ft.first.width(), h = ft.first.height();
+namespace {
+// Restart guesses for pixel (i, j) from the neighbours already solved in raster order (left,
+// up, up-left, up-right): each neighbour's solution shifted back by its offset.
+std::vector<Eigen::Vector2d> solvedNeighbours(int i, int j, int w, const std::vector<char>& solved,
+                                              const std::vector<Eigen::Vector2d>& solution) {
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& d : {Eigen::Vector2i(-1, 0), Eigen::Vector2i(0, -1), Eigen::Vector2i(-1, -1), Eigen::Vector2i(1, -1)}) {
+    const int ni = i + d.x(), nj = j + d.y();
+    if (ni < 0 || nj < 0 || ni >= w) continue;
+    const std::size_t nid = std::size_t(nj) * w + ni;
+    if (solved[nid]) out.push_back(solution[nid] - d.cast<double>());
+  }
+  return out;
+}
+}  // namespace
+
+bool HarpSlice::tissue(const HarpFrame& f, const Eigen::Vector2d& x) const {
+  return f.first.magnitude(x) >= f.first.tissueThreshold() && f.second.magnitude(x) >= f.second.tissueThreshold();
+}
+
+DenseReference HarpSlice::emptyReference() const {
+  const int w = frames_[0].first.width(), h = frames_[0].first.height();
   DenseReference out;
   for (core::Image* image : {&out.reference, &out.displacement, &out.tracked}) {
     image->dims = {w, h, 1};
@@ -304,6 +320,25 @@ DenseReference HarpSlice::denseReference(int t) const {
   out.reference.description = "HARP reference position at TF1 (mm)";
   out.displacement.description = "HARP in-plane displacement x - X (mm)";
   out.tracked.description = "HARP tracked pixels";
+  return out;
+}
+
+void HarpSlice::setReference(DenseReference& out, int i, int j, const Eigen::Vector2d& referencePixel) const {
+  const Eigen::Vector3d reference = worldOf(referencePixel), displacement = worldOf(Eigen::Vector2d(i, j)) - reference;
+  for (int c = 0; c < 3; ++c) {
+    out.reference.at(i, j, 0, c) = float(reference[c]);
+    out.displacement.at(i, j, 0, c) = float(displacement[c]);
+  }
+  out.tracked.at(i, j, 0) = 1.0f;
+}
+
+DenseReference HarpSlice::denseReference(int t) const {
+  if (t < 0 || t >= numFrames())
+    throw InputError("HARP dense reference: frame " + std::to_string(t) + " out of range 0.." +
+                     std::to_string(numFrames() - 1));
+  const HarpFrame& ft = frames_[std::size_t(t)];
+  const int w = ft.first.width(), h = ft.first.height();
+  DenseReference out = emptyReference();
   // y[k][pixel]: where the material at the pixel in frame t was in frame k.
   std::vector<std::vector<Eigen::Vector2d>> y(std::size_t(t) + 1, std::vector<Eigen::Vector2d>(std::size_t(w) * h));
   std::vector<char> ok(std::size_t(w) * h, 0);
@@ -311,8 +346,7 @@ DenseReference HarpSlice::denseReference(int t) const {
     for (int i = 0; i < w; ++i) {
       const std::size_t id = std::size_t(j) * w + i;
       const Eigen::Vector2d x(i, j);
-      if (ft.first.magnitude(x) < ft.first.tissueThreshold() || ft.second.magnitude(x) < ft.second.tissueThreshold())
-        continue;
+      if (!tissue(ft, x)) continue;
       const Eigen::Vector2d target = ft.phase(x);
       y[std::size_t(t)][id] = x;
       bool good = true;
@@ -320,27 +354,153 @@ DenseReference HarpSlice::denseReference(int t) const {
         const Eigen::Vector2d previous = y[std::size_t(k) + 1][id];
         const Eigen::Vector2d predicted =
             k + 2 <= t ? Eigen::Vector2d(2 * previous - y[std::size_t(k) + 2][id]) : previous;
-        std::vector<Eigen::Vector2d> neighbours;
-        for (const auto& d : {Eigen::Vector2i(-1, 0), Eigen::Vector2i(0, -1), Eigen::Vector2i(-1, -1),
-                              Eigen::Vector2i(1, -1)}) {
-          const int ni = i + d.x(), nj = j + d.y();
-          if (ni < 0 || nj < 0 || ni >= w) continue;
-          const std::size_t nid = std::size_t(nj) * w + ni;
-          if (ok[nid]) neighbours.push_back(y[std::size_t(k)][nid] - d.cast<double>());
-        }
-        const PhaseSolution s = refine(frames_[std::size_t(k)], target, previous, predicted, neighbours, out.restarts);
+        const PhaseSolution s = refine(frames_[std::size_t(k)], target, previous, predicted,
+                                       solvedNeighbours(i, j, w, ok, y[std::size_t(k)]), out.restarts);
         good = s.converged;
         y[std::size_t(k)][id] = s.pixel;
       }
       if (!good) continue;
       ok[id] = 1;
-      const Eigen::Vector3d reference = worldOf(y[0][id]), displacement = worldOf(x) - reference;
-      for (int c = 0; c < 3; ++c) {
-        out.reference.at(i, j, 0, c) = float(reference[c]);
-        out.displacement.at(i, j, 0, c) = float(displacement[c]);
-      }
-      out.tracked.at(i, j, 0) = 1.0f;
+      setReference(out, i, j, y[0][id]);
     }
+  }
+  return out;
+}
+
+std::vector<DenseReference> HarpSlice::denseReferences(const std::vector<int>& frames) const {
+  int last = 0;
+  for (int t : frames) {
+    if (t < 0 || t >= numFrames())
+      throw InputError("HARP dense reference: frame " + std::to_string(t) + " out of range 0.." +
+                       std::to_string(numFrames() - 1));
+    last = std::max(last, t);
+  }
+  const int w = frames_[0].first.width(), h = frames_[0].first.height();
+  const std::size_t n = std::size_t(w) * h;
+  // Per pixel of the current frame: its TF1 position (pixels), where its material was one
+  // frame earlier, and whether it is tracked.
+  std::vector<Eigen::Vector2d> ref(n), back(n), newRef(n), newBack(n), back2(n);
+  std::vector<char> ok(n, 0), newOk(n, 0), ok2(n, 0);
+  const bool accel = options_.sweepAcceleration;
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      const Eigen::Vector2d x(i, j);
+      const std::size_t id = std::size_t(j) * w + i;
+      if (!tissue(frames_[0], x)) continue;
+      ref[id] = back[id] = x;
+      ok[id] = 1;
+    }
+  std::vector<DenseReference> out(frames.size());
+  int restarts = 0;
+  const auto emit = [&](int t) {
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      if (frames[k] != t) continue;
+      out[k] = emptyReference();
+      for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i)
+          if (ok[std::size_t(j) * w + i]) setReference(out[k], i, j, ref[std::size_t(j) * w + i]);
+      out[k].restarts = restarts;
+    }
+  };
+  emit(0);
+  // TF1 position of the material at pixel y of the previous frame: bilinear in its map where
+  // the four pixels around y are tracked, else from the nearest tracked one of them.
+  const auto referenceAt = [&](const Eigen::Vector2d& y, Eigen::Vector2d& X) {
+    const int i0 = int(std::floor(y.x())), j0 = int(std::floor(y.y()));
+    const double fx = y.x() - i0, fy = y.y() - j0;
+    double wsum = 0, best = 1e300;
+    Eigen::Vector2d acc = Eigen::Vector2d::Zero(), nearest = Eigen::Vector2d::Zero();
+    bool all = true;
+    for (int dj = 0; dj <= 1; ++dj)
+      for (int di = 0; di <= 1; ++di) {
+        const int i = i0 + di, j = j0 + dj;
+        const bool in = i >= 0 && j >= 0 && i < w && j < h && ok[std::size_t(j) * w + i];
+        if (!in) {
+          all = false;
+          continue;
+        }
+        const Eigen::Vector2d r = ref[std::size_t(j) * w + i];
+        const double wt = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy);
+        acc += wt * r;
+        wsum += wt;
+        const double d2 = (y - Eigen::Vector2d(i, j)).squaredNorm();
+        if (d2 < best) best = d2, nearest = r + (y - Eigen::Vector2d(i, j));
+      }
+    if (best == 1e300) return false;
+    X = all ? Eigen::Vector2d(acc / wsum) : nearest;
+    return true;
+  };
+  const double period = periodPixels_;
+  for (int t = 1; t <= last; ++t) {
+    const HarpFrame& ft = frames_[std::size_t(t)];
+    const HarpFrame& fp = frames_[std::size_t(t) - 1];
+    std::fill(newOk.begin(), newOk.end(), 0);
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i) {
+        const std::size_t id = std::size_t(j) * w + i;
+        const Eigen::Vector2d x(i, j);
+        if (!tissue(ft, x)) continue;
+        // The motion of the material at x over the previous frame, or its tracked neighbours' mean.
+        Eigen::Vector2d v = Eigen::Vector2d::Zero();
+        if (ok[id]) {
+          v = x - back[id];
+          if (accel && ok2[id]) v = 2 * v - (x - back2[id]);
+        } else {
+          int cnt = 0;
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di) {
+              const int ni = i + di, nj = j + dj;
+              if (ni < 0 || nj < 0 || ni >= w || nj >= h || !ok[std::size_t(nj) * w + ni]) continue;
+              v += Eigen::Vector2d(ni, nj) - back[std::size_t(nj) * w + ni];
+              ++cnt;
+            }
+          if (cnt) v /= cnt;
+        }
+        const Eigen::Vector2d target = ft.phase(x);
+        const PhaseSolution s = refine(fp, target, x, x - v, solvedNeighbours(i, j, w, newOk, newBack), restarts);
+        if (!s.converged) continue;
+        Eigen::Vector2d X;
+        if (!referenceAt(s.pixel, X)) continue;
+        if (t > 1) {
+          const PhaseSolution s0 = frames_[0].solve(target, X, options_);
+          if (!s0.converged || (s0.pixel - X).norm() > 0.25 * period) continue;
+          X = s0.pixel;
+        }
+        newRef[id] = X;
+        newBack[id] = s.pixel;
+        newOk[id] = 1;
+      }
+    // Tag jumps: a displacement half a period or more away from its neighbours' median.
+    std::vector<char> keep = newOk;
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i) {
+        const std::size_t id = std::size_t(j) * w + i;
+        if (!newOk[id]) continue;
+        std::vector<double> dx, dy;
+        for (int dj = -2; dj <= 2; ++dj)
+          for (int di = -2; di <= 2; ++di) {
+            const int ni = i + di, nj = j + dj;
+            if ((di == 0 && dj == 0) || ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
+            const std::size_t nid = std::size_t(nj) * w + ni;
+            if (!newOk[nid]) continue;
+            const Eigen::Vector2d d = Eigen::Vector2d(ni, nj) - newRef[nid];
+            dx.push_back(d.x());
+            dy.push_back(d.y());
+          }
+        if (dx.size() < 4) continue;
+        const auto median = [](std::vector<double>& a) {
+          std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+          return a[a.size() / 2];
+        };
+        const Eigen::Vector2d m(median(dx), median(dy));
+        if ((Eigen::Vector2d(i, j) - newRef[id] - m).norm() > 0.5 * period) keep[id] = 0;
+      }
+    ok2 = ok;
+    back2 = back;
+    ok.swap(keep);
+    ref.swap(newRef);
+    back.swap(newBack);
+    emit(t);
   }
   return out;
 }

@@ -44,6 +44,7 @@ struct HarpOptions {
   double minMagnitude = 0.25;    // tissue: harmonic magnitude >= this x the frame's 95th percentile
   int ringGuesses = 8;           // restart guesses on a ring of a quarter tag period
   bool predict = true;           // start from the constant-velocity prediction (else previous)
+  bool sweepAcceleration = true; // denseReferences: constant-acceleration prediction (else constant velocity)
 };
 
 class HarmonicImage {
@@ -126,12 +127,29 @@ class HarpSlice {
   // Reference position of the material at each tissue pixel of frame t (tracked back
   // through frames t-1 ... 0).
   DenseReference denseReference(int t) const;
+  // The same at each of `frames` from one sweep forward in time (what the tagged pipeline
+  // uses): at frame t every tissue pixel x is solved in frame t-1 from the Eulerian constant-
+  // velocity guess x - v(x), v the one-frame motion that frame t-1's own solution found at x
+  // (so even the first step back has a prediction, which denseReference's chain lacks); its
+  // TF1 position is read from frame t-1's map there and then solved in frame 0 against the
+  // pixel's phase from that estimate (phase constancy with TF1 itself: errors do not add up
+  // along the frames). The prediction extrapolates the last two frames' motion (constant
+  // acceleration; sweepAcceleration = false: the last frame's, constant velocity). A pixel
+  // whose displacement differs from its tracked neighbours' median by more than half a tag
+  // period (a tag jump) is dropped. (Region growing, solving a pixel left without a solution
+  // from its neighbours' displacement, was tried and left out: on preset a with 101 frames it
+  // spread wrong tags, 399 pixels more than 3 mm off at TF 22 against 1 without it.)
+  std::vector<DenseReference> denseReferences(const std::vector<int>& frames) const;
 
  private:
   // Newton with the refinement restarts; `extra` are further guesses (neighbours).
   PhaseSolution refine(const HarpFrame& frame, const Eigen::Vector2d& target, const Eigen::Vector2d& previous,
                        const Eigen::Vector2d& predicted, const std::vector<Eigen::Vector2d>& extra,
                        int& restarts) const;
+
+  DenseReference emptyReference() const;
+  void setReference(DenseReference& out, int i, int j, const Eigen::Vector2d& referencePixel) const;
+  bool tissue(const HarpFrame& f, const Eigen::Vector2d& pixel) const;
 
   std::vector<HarpFrame> frames_;
   HarpOptions options_;

@@ -77,7 +77,8 @@ std::vector<Vec3> vertexNormals(const core::TriMesh& s) {
 
 }  // namespace
 
-std::vector<DenseReference> harpSliceMotion(const core::TaggedSeries& series, const core::TaggedSlice& slice, const HarpOptions& o) {
+std::vector<DenseReference> harpSliceMotion(const core::TaggedSeries& series, const core::TaggedSlice& slice, const HarpOptions& o,
+                                            bool sweep) {
   if (slice.tags.size() != 2) throw InputError(series.path + ": slice '" + slice.name + "' needs two tag directions");
   const core::Image a = core::readNifti(slice.tags[0].file), b = core::readNifti(slice.tags[1].file);
   std::vector<core::Image> first, second;
@@ -93,7 +94,12 @@ std::vector<DenseReference> harpSliceMotion(const core::TaggedSeries& series, co
   tb.spacing = slice.tags[1].spacing;
   const HarpSlice harp(first, second, ta, tb, o);
   std::vector<DenseReference> out(series.tfFrames.size());
-  for (std::size_t n = 1; n < series.tfFrames.size(); ++n) out[n] = harp.denseReference(series.tfFrames[n]);
+  if (sweep) {
+    out = harp.denseReferences(series.tfFrames);
+    out[0] = DenseReference{};  // TF1 itself is the reference
+  } else {
+    for (std::size_t n = 1; n < series.tfFrames.size(); ++n) out[n] = harp.denseReference(series.tfFrames[n]);
+  }
   return out;
 }
 
@@ -111,13 +117,14 @@ TaggedMotion taggedMotion(const core::SpeakerDataset& d, const TaggedMotionOptio
   rep.slices = int(series.slices.size());
   rep.taggedFrames = series.numFrames();
   rep.harpSamples.assign(nTf, 0);
+  rep.harpRejected.assign(nTf, 0);
   rep.surfaceSamples.assign(nTf, 0);
   rep.flowIterations.assign(nTf, 0);
   rep.demonsError.assign(nTf, 0.0);
   // 1. HARP, slice by slice (each slice's dense references at every TF).
   std::vector<std::vector<DenseReference>> harp;
   for (const core::TaggedSlice& s : series.slices) {
-    harp.push_back(harpSliceMotion(series, s, o.harp));
+    harp.push_back(harpSliceMotion(series, s, o.harp, o.harpSweep));
     for (DenseReference& r : harp.back()) erode(r.tracked, o.edgeErosion);
   }
   // 2. The TF1 surface and its normals, spread.
@@ -134,10 +141,11 @@ TaggedMotion taggedMotion(const core::SpeakerDataset& d, const TaggedMotionOptio
   }
   const core::Image fixed = core::readNifti(cine[0]);
   std::unique_ptr<DisplacementField> velocity;
+  double tagSpacing = 1e300;
+  for (const core::TaggedSlice& sl : series.slices)
+    for (const auto& t : sl.tags) tagSpacing = std::min(tagSpacing, t.spacing);
   for (int n = 2; n <= nTf; ++n) {
     std::vector<ProjectedSample> samples;
-    for (const auto& h : harp) addDenseReferenceSamples(samples, h[n - 1], o.stride);
-    rep.harpSamples[n - 1] = int(samples.size());
     if (!chosen.empty()) {
       const core::Image moving = core::readNifti(cine[n - 1]);
       const DemonsResult dr = logDomainDemons(fixed, moving, o.demons, velocity.get());
@@ -155,6 +163,23 @@ TaggedMotion taggedMotion(const core::SpeakerDataset& d, const TaggedMotionOptio
       }
       rep.surfaceSamples[n - 1] = int(chosen.size());
     }
+    // HARP samples, optionally gated by the surface motion: a sample whose displacement
+    // component differs from the surface-only field's (the demons samples alone, interpolated
+    // divergence-free) by more than harpGate tag periods is taken to have jumped a tag (HARP
+    // cannot tell by itself) and dropped. Only as good as that field (docs/motion.md).
+    std::vector<ProjectedSample> tags;
+    for (const auto& h : harp) addDenseReferenceSamples(tags, h[n - 1], o.stride);
+    if (o.harpGate > 0 && !samples.empty() && !tags.empty()) {
+      const VectorSpline prior(samples, o.flow.spline);
+      const double gate = o.harpGate * tagSpacing;
+      std::vector<ProjectedSample> kept;
+      for (const ProjectedSample& p : tags)
+        if (std::abs(p.direction.dot(prior.displacement(p.position)) - p.value) <= gate) kept.push_back(p);
+      rep.harpRejected[n - 1] = int(tags.size() - kept.size());
+      tags.swap(kept);
+    }
+    rep.harpSamples[n - 1] = int(tags.size());
+    samples.insert(samples.end(), tags.begin(), tags.end());
     if (samples.empty()) throw InputError(d.tagged + ": no tracked tissue at TF " + std::to_string(n));
     if (o.linear) {
       out.frames[n - 1] = TaggedFrameMotion(nullptr, std::make_shared<VectorSpline>(samples, o.flow.spline));
@@ -170,7 +195,7 @@ TaggedMotion taggedMotion(const core::SpeakerDataset& d, const TaggedMotionOptio
         out.frames[n - 1] = TaggedFrameMotion(nullptr, std::make_shared<VectorSpline>(samples, o.flow.spline));
       }
     }
-    core::logInfo() << "tagged motion: TF " << n << "/" << nTf << ": " << rep.harpSamples[n - 1] << " HARP + "
+    core::logInfo() << "tagged motion: TF " << n << "/" << nTf << ": " << rep.harpSamples[n - 1] << " HARP (" << rep.harpRejected[n - 1] << " gated out) + "
                     << rep.surfaceSamples[n - 1] << " surface samples";
   }
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

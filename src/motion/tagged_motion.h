@@ -38,6 +38,16 @@ struct TaggedMotionOptions {
     return f;
   }();
   bool linear = false;          // the linear divergence-free spline instead of the flow fit
+  // HARP by HarpSlice::denseReferences (the forward sweep) instead of the chain back to TF1
+  // per pixel, and the gate: a HARP sample whose displacement component differs from the
+  // surface-only field's (the demons samples alone) by more than harpGate tag periods is
+  // dropped (0: no gate). Interior RMS against the truth (docs/motion.md): mini phantom
+  // 0.580 mm (chain), 0.506 (sweep), 1.57 / 1.54 (chain / sweep, gate 0.45: the surface-only
+  // field is too coarse there and the gate drops good samples); preset a at 51 frames 2.83 mm
+  // (chain), 1.94 (chain, gate 0.45), 1.85 (sweep, gate 0.45), the sweep without the gate
+  // fails at TF 12. The defaults keep the chain without the gate.
+  bool harpSweep = false;
+  double harpGate = 0;
   int stride = 3;               // every stride-th HARP pixel in both directions
   int edgeErosion = 2;          // pixels
   int surfacePoints = 200;      // TF1 surface vertices (farthest-point spread) for demons samples
@@ -65,7 +75,7 @@ class TaggedFrameMotion {
 
 struct TaggedMotionReport {
   int slices = 0, taggedFrames = 0;
-  std::vector<int> harpSamples, surfaceSamples, flowIterations;  // per TF (TF1: 0)
+  std::vector<int> harpSamples, harpRejected, surfaceSamples, flowIterations;  // per TF (TF1: 0); harpRejected: gated out
   std::vector<double> demonsError;                                // final/initial intensity error per TF
   double seconds = 0;
 };
@@ -81,7 +91,7 @@ TaggedMotion taggedMotion(const core::SpeakerDataset& d, const TaggedMotionOptio
 // The HARP dense references of one slice at the tagged frames of the TFs (index = TF - 1;
 // TF1's is empty), for inspection and tests.
 std::vector<DenseReference> harpSliceMotion(const core::TaggedSeries& series, const core::TaggedSlice& slice,
-                                            const HarpOptions& options = {});
+                                            const HarpOptions& options = {}, bool sweep = false);
 
 // Trajectories of the points (TF1, mm) under the motion, one row per TF.
 Trajectories taggedTrajectories(const std::vector<ControlPoint>& points, const TaggedMotion& motion,

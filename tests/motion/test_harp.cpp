@@ -141,7 +141,8 @@ TEST(HarpDense, ReferencePositionOfEachPixelMatchesTheInverseMap) {
     SpammOptions o;
     o.noiseSigma = sigma;
     const HarpSlice harp = harpOf(g, motion, o);
-    const DenseReference dense = harp.denseReference(kFrames - 1);
+    for (const bool sweep : {false, true}) {
+    const DenseReference dense = sweep ? harp.denseReferences({kFrames - 1})[0] : harp.denseReference(kFrames - 1);
     double sum = 0, sumAll = 0;
     int n = 0, tissue = 0, all = 0;
     for (int j = 0; j < g.height; ++j) {
@@ -162,11 +163,12 @@ TEST(HarpDense, ReferencePositionOfEachPixelMatchesTheInverseMap) {
     }
     const double rms = std::sqrt(sum / std::max(n, 1));
     // Reported only: up to the tissue edge the band-pass mixes in the background.
-    std::printf("HARP dense, sigma %.2f: %d of %d interior pixels tracked, %d restarts, RMS error %.3f mm; all %d "
+    std::printf("HARP dense (%s), sigma %.2f: %d of %d interior pixels tracked, %d restarts, RMS error %.3f mm; all %d "
                 "tracked pixels (to the edge) %.3f mm\n",
-                sigma, n, tissue, dense.restarts, rms, all, std::sqrt(sumAll / std::max(all, 1)));
+                sweep ? "forward sweep" : "chain", sigma, n, tissue, dense.restarts, rms, all, std::sqrt(sumAll / std::max(all, 1)));
     EXPECT_GE(n, 0.95 * tissue);
     EXPECT_LT(rms, sigma == 0 ? 0.5 : 1.0);
+    }
   }
 }
 
@@ -185,29 +187,42 @@ TEST(HarpSlice, MismatchedSeriesAreInputErrors) {
 }
 
 // Tissue accelerating from rest along the first tag direction, steps of 0.6 to 3.4 mm (0.57
-// tag period) between frames: started from the previous position (Osman et al. 2000) the
-// last step lands one tag short; the constant-velocity prediction keeps it.
-TEST(HarpTracking, PredictionFollowsStepsAboveHalfATagPeriod) {
-  const SliceGeometry g = phantom::centredSlice(SliceOrientation::Axial, 40);
-  const Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
-  const double steps[] = {0.0, 0.6, 1.6, 2.5, 3.4};  // mm per frame
-  std::vector<double> offset{0.0};
-  for (int t = 1; t < 5; ++t) offset.push_back(offset.back() + steps[t]);
-  SpammOptions o;
-  o.tissue = phantom::ellipsoidTissue;
+// tag period) between frames.
+struct AcceleratingSeries {
   std::vector<core::Image> first, second;
   TagSpec a, b;
-  b.direction = Eigen::Vector3d::UnitY();
+  std::vector<double> offset{0.0};  // mm along x at each frame
+  SliceGeometry g = phantom::centredSlice(SliceOrientation::Axial, 40);
+};
+
+AcceleratingSeries acceleratingSeries() {
+  AcceleratingSeries s;
+  const Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
+  const double steps[] = {0.0, 0.6, 1.6, 2.5, 3.4};  // mm per frame
+  for (int t = 1; t < 5; ++t) s.offset.push_back(s.offset.back() + steps[t]);
+  SpammOptions o;
+  o.tissue = phantom::ellipsoidTissue;
+  s.b.direction = Eigen::Vector3d::UnitY();
   for (int t = 0; t < 5; ++t) {
-    const ReferenceMap map = [&, t](const Eigen::Vector3d& x) -> Eigen::Vector3d { return x - offset[t] * direction; };
+    const double off = s.offset[t];
+    const ReferenceMap map = [off, direction](const Eigen::Vector3d& x) -> Eigen::Vector3d { return x - off * direction; };
     o.time = 0.05 * t;
-    o.tags = {a};
+    o.tags = {s.a};
     o.seed = 50 + 2 * std::uint64_t(t);
-    first.push_back(spammSlice(g, map, o));
-    o.tags = {b};
+    s.first.push_back(spammSlice(s.g, map, o));
+    o.tags = {s.b};
     ++o.seed;
-    second.push_back(spammSlice(g, map, o));
+    s.second.push_back(spammSlice(s.g, map, o));
   }
+  return s;
+}
+
+// Started from the previous position (Osman et al. 2000) the last step lands one tag short;
+// the constant-velocity prediction keeps it.
+TEST(HarpTracking, PredictionFollowsStepsAboveHalfATagPeriod) {
+  const AcceleratingSeries series = acceleratingSeries();
+  const auto& [first, second, a, b, offset, g] = series;
+  const Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
   for (const bool predict : {false, true}) {
     HarpOptions options;
     options.predict = predict;
@@ -235,6 +250,47 @@ TEST(HarpTracking, PredictionFollowsStepsAboveHalfATagPeriod) {
       EXPECT_NEAR(rms, 6.0, 0.3);  // one tag period behind (or lost: no solution near the start)
     }
   }
+}
+
+// The same series densely at the last frame: the frame-by-frame chain back from each pixel
+// (denseReference) has no motion to extrapolate in its first step (3.4 mm, 0.57 period) and
+// lands a tag off or loses the pixel; the forward sweep (denseReferences) predicts each step
+// from the previous frame's solution and finds every interior pixel's TF1 position.
+TEST(HarpDense, ForwardSweepFollowsStepsAboveHalfATagPeriod) {
+  const AcceleratingSeries s = acceleratingSeries();
+  const HarpSlice harp(s.first, s.second, s.a, s.b);
+  const DenseReference chain = harp.denseReference(4);
+  const std::vector<DenseReference> sweep = harp.denseReferences({2, 4});
+  ASSERT_EQ(sweep.size(), 2u);
+  auto errors = [&](const DenseReference& d, double offset, int* tracked, int* interior) {
+    double sum = 0;
+    int n = 0;
+    *tracked = *interior = 0;
+    for (int j = 0; j < s.g.height; ++j)
+      for (int i = 0; i < s.g.width; ++i) {
+        const Eigen::Vector3d x = d.reference.worldOf(i, j, 0);
+        const Eigen::Vector3d X = x - offset * Eigen::Vector3d::UnitX();
+        if (!phantom::insideEllipsoid(X, 0.7)) continue;
+        ++*interior;
+        if (d.tracked.at(i, j, 0) == 0) continue;
+        ++*tracked;
+        const Eigen::Vector3d got(d.reference.at(i, j, 0, 0), d.reference.at(i, j, 0, 1), d.reference.at(i, j, 0, 2));
+        sum += (got - X).squaredNorm();
+        ++n;
+      }
+    return std::sqrt(sum / std::max(n, 1));
+  };
+  int tc = 0, ic = 0, t2 = 0, i2 = 0, t4 = 0, i4 = 0;
+  const double rc = errors(chain, s.offset[4], &tc, &ic);
+  const double r2 = errors(sweep[0], s.offset[2], &t2, &i2), r4 = errors(sweep[1], s.offset[4], &t4, &i4);
+  std::printf("HARP dense, steps up to 0.57 tag period: chain %d of %d interior pixels, RMS %.3f mm; forward sweep frame 2 "
+              "%d of %d, RMS %.3f mm, frame 4 %d of %d, RMS %.3f mm\n",
+              tc, ic, rc, t2, i2, r2, t4, i4, r4);
+  EXPECT_GE(t4, 0.95 * i4);
+  EXPECT_GE(t2, 0.95 * i2);
+  EXPECT_LT(r4, 0.3);
+  EXPECT_LT(r2, 0.3);
+  EXPECT_TRUE(tc < 0.5 * ic || rc > 2.0) << "the chain was expected to fail here";
 }
 
 // Grid tags in one acquisition: both harmonic images come from the same slice (the other

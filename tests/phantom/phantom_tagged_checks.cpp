@@ -54,25 +54,22 @@ std::vector<core::MaterialPoint> interiorPoints(const core::VolumeMesh& tf1, dou
 
 }  // namespace
 
-void checkTaggedSlicesGiveTheTruthInPlaneMotion(const std::string& dir) {
-  const core::SpeakerDataset d = core::readDataset(dir);
-  ASSERT_FALSE(d.tagged.empty());
-  const core::TaggedSeries s = core::readTaggedSeries(d.tagged, d.dir, d.numFrames());
-  EXPECT_NO_THROW(core::validateTaggedSeries(s));
-  EXPECT_EQ(s.slices.size(), 9u);
-  EXPECT_EQ(s.numFrames(), 4 * (d.numFrames() - 1) + 1);  // mini: a tagged frame per truth step
+namespace {
+// Every tracked pixel inside the truth tongue of each slice's HARP dense references at the
+// TFs `tfs`: visit(k, truth, got) with k the TF's index in tfs, the true in-plane displacement
+// of the material at the pixel and HARP's (mm).
+template <class Visit>
+void forEachHarpPixel(const std::string& dir, const core::TaggedSeries& s, bool sweep, const std::vector<int>& tfs, Visit visit) {
   const core::VolumeMesh tf1 = truthMesh(dir, 1);
-  double sum = 0, moved = 0;
-  int n = 0;
   for (const core::TaggedSlice& slice : s.slices) {
-    const std::vector<motion::DenseReference> dense = motion::harpSliceMotion(s, slice);
+    const std::vector<motion::DenseReference> dense = motion::harpSliceMotion(s, slice, {}, sweep);
     const core::Image a = core::readNifti(slice.tags[0].file);
     const Eigen::Matrix3d A = a.affine.topLeftCorner<3, 3>();
     const Vec3 u = A.col(0).normalized(), v = A.col(1).normalized();
-    for (int tf : {5, d.numFrames()}) {
-      const core::VolumeMesh now = truthMesh(dir, tf);
+    for (std::size_t k = 0; k < tfs.size(); ++k) {
+      const core::VolumeMesh now = truthMesh(dir, tfs[k]);
       const phantom::MeshLocator locate(tf1, now.nodes);
-      const motion::DenseReference& r = dense[tf - 1];
+      const motion::DenseReference& r = dense[tfs[k] - 1];
       for (int j = 0; j < r.tracked.dims[1]; ++j)
         for (int i = 0; i < r.tracked.dims[0]; ++i) {
           if (!r.tracked.at(i, j, 0)) continue;
@@ -81,13 +78,27 @@ void checkTaggedSlicesGiveTheTruthInPlaneMotion(const std::string& dir) {
           if (!p) continue;  // HARP's tissue reaches a little past the tongue's edge
           const Vec3 X = phantom::materialPosition(tf1, tf1.nodes, *p);
           const Vec3 truth = u * u.dot(x - X) + v * v.dot(x - X);
-          const Vec3 got(r.displacement.at(i, j, 0, 0), r.displacement.at(i, j, 0, 1), r.displacement.at(i, j, 0, 2));
-          sum += (got - truth).squaredNorm();
-          moved = std::max(moved, truth.norm());
-          ++n;
+          visit(k, truth, Vec3(r.displacement.at(i, j, 0, 0), r.displacement.at(i, j, 0, 1), r.displacement.at(i, j, 0, 2)));
         }
     }
   }
+}
+}  // namespace
+
+void checkTaggedSlicesGiveTheTruthInPlaneMotion(const std::string& dir) {
+  const core::SpeakerDataset d = core::readDataset(dir);
+  ASSERT_FALSE(d.tagged.empty());
+  const core::TaggedSeries s = core::readTaggedSeries(d.tagged, d.dir, d.numFrames());
+  EXPECT_NO_THROW(core::validateTaggedSeries(s));
+  EXPECT_EQ(s.slices.size(), 9u);
+  EXPECT_EQ(s.numFrames(), 4 * (d.numFrames() - 1) + 1);  // mini: a tagged frame per truth step
+  double sum = 0, moved = 0;
+  int n = 0;
+  forEachHarpPixel(dir, s, false, {5, d.numFrames()}, [&](std::size_t, const Vec3& truth, const Vec3& got) {
+    sum += (got - truth).squaredNorm();
+    moved = std::max(moved, truth.norm());
+    ++n;
+  });
   const double rms = std::sqrt(sum / n);
   std::printf("HARP on the phantom's SPAMM slices (SNR 20, 6 mm tags, 9 slices, TF 5 and the last): %d tissue pixels, in-plane "
               "motion up to %.1f mm, RMS error %.3f mm\n",
@@ -95,6 +106,22 @@ void checkTaggedSlicesGiveTheTruthInPlaneMotion(const std::string& dir) {
   EXPECT_GT(n, 500);
   EXPECT_GT(moved, 2.0);
   EXPECT_LT(rms, 1.0);
+}
+
+void reportHarpPerTf(const std::string& dir, bool sweep, const std::vector<int>& tfs) {
+  const core::SpeakerDataset d = core::readDataset(dir);
+  const core::TaggedSeries s = core::readTaggedSeries(d.tagged, d.dir, d.numFrames());
+  std::vector<double> sum(tfs.size(), 0.0);
+  std::vector<int> n(tfs.size(), 0), bad(tfs.size(), 0);
+  forEachHarpPixel(dir, s, sweep, tfs, [&](std::size_t k, const Vec3& truth, const Vec3& got) {
+    const double e2 = (got - truth).squaredNorm();
+    sum[k] += e2;
+    bad[k] += e2 > 9.0;
+    ++n[k];
+  });
+  for (std::size_t k = 0; k < tfs.size(); ++k)
+    std::printf("HARP %s TF %2d: %5d pixels, RMS %.3f mm, %d off by more than 3 mm\n", sweep ? "sweep" : "chain", tfs[k], n[k],
+                std::sqrt(sum[k] / std::max(1, n[k])), bad[k]);
 }
 
 void checkIsotropicCineAndDemonsSurfaceMotion(const std::string& dir) {
@@ -153,9 +180,9 @@ void checkIsotropicCineAndDemonsSurfaceMotion(const std::string& dir) {
   EXPECT_LT(rms, 0.3 * rms0);
 }
 
-void checkTaggedPipelineFieldIsAccurateAndIncompressible(const std::string& dir) {
+void checkTaggedPipelineFieldIsAccurateAndIncompressible(const std::string& dir, const motion::TaggedMotionOptions& o) {
   const core::SpeakerDataset d = core::readDataset(dir);
-  const motion::TaggedMotion m = motion::taggedMotion(d);
+  const motion::TaggedMotion m = motion::taggedMotion(d, o);
   const core::VolumeMesh tf1 = truthMesh(dir, 1);
   const std::vector<core::MaterialPoint> pts = interiorPoints(tf1, 4.0);
   ASSERT_GT(pts.size(), 50u);
@@ -174,8 +201,8 @@ void checkTaggedPipelineFieldIsAccurateAndIncompressible(const std::string& dir)
     }
     sumAll += sum;
     nAll += static_cast<int>(pts.size());
-    std::printf("  TF %d: %d HARP + %d surface samples, flow iterations %d, interior RMS %.3f mm\n", tf, m.report.harpSamples[tf - 1],
-                m.report.surfaceSamples[tf - 1], m.report.flowIterations[tf - 1], std::sqrt(sum / pts.size()));
+    std::printf("  TF %d: %d HARP (%d gated out) + %d surface samples, flow iterations %d, interior RMS %.3f mm\n", tf, m.report.harpSamples[tf - 1],
+                m.report.harpRejected[tf - 1], m.report.surfaceSamples[tf - 1], m.report.flowIterations[tf - 1], std::sqrt(sum / pts.size()));
   }
   const double rms = std::sqrt(sumAll / nAll);
   std::printf("E-IDEA (HARP + demons) on the mini phantom: %zu interior points (>= 4 mm deep), motion up to %.1f mm: RMS %.3f mm; "

@@ -5,12 +5,17 @@
 // body poses), never the pipeline's own output.
 #pragma once
 #include <string>
+#include <vector>
+
+#include "src/motion/tagged_motion.h"
 
 namespace orosim::phantomtest {
 
 void checkTaggedSlicesGiveTheTruthInPlaneMotion(const std::string& dir);
+// Per-TF HARP sample errors against the truth (printed; for the full-phantom check).
+void reportHarpPerTf(const std::string& dir, bool sweep, const std::vector<int>& tfs);
 void checkIsotropicCineAndDemonsSurfaceMotion(const std::string& dir);
-void checkTaggedPipelineFieldIsAccurateAndIncompressible(const std::string& dir);
+void checkTaggedPipelineFieldIsAccurateAndIncompressible(const std::string& dir, const motion::TaggedMotionOptions& o = {});
 void checkJawPointsGiveTheMandiblePose(const std::string& dir);
 
 }  // namespace orosim::phantomtest

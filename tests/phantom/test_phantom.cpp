@@ -199,7 +199,18 @@ TEST(Phantom, MiniSpeakerEndToEnd) {
 TEST(Phantom, TaggedPipelineOnAGivenFullPhantom) {
   const char* dir = std::getenv("OROSIM_TEST_PHANTOM_DIR");
   if (!dir) GTEST_SKIP() << "set OROSIM_TEST_PHANTOM_DIR to a full phantom dataset";
-  phantomtest::checkTaggedPipelineFieldIsAccurateAndIncompressible(dir);
+  motion::TaggedMotionOptions o;
+  if (const char* v = std::getenv("OROSIM_TEST_HARP_SWEEP")) o.harpSweep = std::atoi(v) != 0;
+  if (const char* v = std::getenv("OROSIM_TEST_HARP_GATE")) o.harpGate = std::atof(v);
+  phantomtest::checkTaggedPipelineFieldIsAccurateAndIncompressible(dir, o);
+}
+
+// HARP's samples per TF on the same dataset, from the chain back to TF1 and the forward sweep.
+TEST(Phantom, HarpSamplesOnAGivenFullPhantom) {
+  const char* dir = std::getenv("OROSIM_TEST_PHANTOM_DIR");
+  if (!dir) GTEST_SKIP() << "set OROSIM_TEST_PHANTOM_DIR to a full phantom dataset";
+  const std::vector<int> tfs{5, 8, 10, 11, 12, 13, 15, 18, 22, 26};
+  for (const bool sweep : {false, true}) phantomtest::reportHarpPerTf(dir, sweep, tfs);
 }
 
 // A small hand-made dataset for the reader's error paths.

@@ -122,6 +122,11 @@ void FeModel::precompute() {
   fg_ = uniformLoad(settings_.gravity);
 }
 
+void FeModel::setMatrixScale(double s) {
+  if (!(s > 0) || !std::isfinite(s)) throw InputError("FE model: the matrix stiffness scale must be a positive number");
+  matrixScale_ = s;
+}
+
 Vector FeModel::uniformLoad(const Vec3& g) const {
   Vector a(numDofs());
   for (int k = 0; k < numNodes(); ++k) a.segment<3>(3 * k) = g;
@@ -238,7 +243,7 @@ double FeModel::elementForce(int e, const Vector& x, Eigen::Matrix<double, 3 * N
   if (Ke) Ke->setZero();
   const Incompressibility inc = settings_.incompressibility;
   const bool split = inc != Incompressibility::None || settings_.integration == Integration::SelectiveReduced;
-  const double stiff = stiffeningFactor(e);
+  const double stiff = stiffeningFactor(e) * matrixScale_;
   double energy = 0;
   MaterialResult r;
   // Material stiffness sum_q w0 B_q' D_q B_q as one product of the stacked B_q (6 rows a

@@ -113,6 +113,13 @@ class FeModel {
   // incompressibility only; otherwise nothing).
   void addExtraVolumetricTangent(const Vector& x, double k, SparseMatrix* K) const;
 
+  // Scale of the matrix material's elastic response (its stress, tangent and energy, and
+  // without a separate incompressibility term its bulk part): 1 by default. The diagnosis's
+  // "passive stiffness wrong" candidate (src/diagnose) fits it; the viscous damping matrix
+  // (assembleViscous) is not scaled. InputError unless s > 0.
+  void setMatrixScale(double s);
+  double matrixScale() const { return matrixScale_; }
+
   const SparseMatrix& pattern() const { return pattern_; }  // zeros in the global pattern
   const SparseMatrix& massMatrix() const { return M_; }     // consistent mass, same pattern
   const Vector& gravityForce() const { return fg_; }       // M g
@@ -157,6 +164,7 @@ class FeModel {
   double kappa_ = 0;
   double kappa0_ = 0;  // the penalty set at construction (the viscous matrix's volumetric modulus)
   double extraTangent_ = 0;
+  double matrixScale_ = 1;
   std::vector<std::vector<QP>> qp_;
   std::vector<double> restVolume_;
   std::vector<FeBundle> bundles_;

@@ -262,6 +262,37 @@ Eigen::VectorXd CoupledModel::gravityResponse(const core::Vec3& direction) {
   return out;
 }
 
+void CoupledModel::setMatrixScale(double s) {
+  initialize();
+  fe_->setMatrixScale(s);
+  solver_->setCache({});  // the stored start-of-step force and tangent hold the old stiffness
+}
+
+Eigen::VectorXd CoupledModel::stiffnessResponse() {
+  initialize();
+  const double h = lastStep_;
+  if (!(h > 0)) throw InputError("stiffness response: take a step first (it linearises the last step)");
+  if (options_.solver.integrator == fem::Integrator::Trapezoidal)
+    throw InputError("stiffness response: only for backward Euler steps (a trapezoidal step's start-of-step force holds the old stiffness)");
+  prepareResponse();
+  const fem::Vector x = solver_->positions();
+  // The matrix's force is linear in its scale: a one-sided difference is exact to round-off.
+  const double s0 = fe_->matrixScale(), delta = 1e-3;
+  fem::Vector f0, f1;
+  fe_->assemble(x, &f0, nullptr);
+  fe_->setMatrixScale(s0 * (1 + delta));
+  fe_->assemble(x, &f1, nullptr);
+  fe_->setMatrixScale(s0);
+  const int nx = fe_->numDofs(), nu = state_.getNU();
+  Eigen::MatrixXd dRf(nx, 1), dx, dz;
+  dRf.col(0) = -(f1 - f0) / delta;  // per unit of log(scale): the bodies' residual does not depend on it
+  solver_->solveLastSystem(dRf, Eigen::MatrixXd::Zero(nu, 1), &dx, &dz);
+  Eigen::VectorXd out(nx + nu);
+  out.head(nx) = dx.col(0) / h;
+  out.tail(nu) = dz.col(0) / h;
+  return out;
+}
+
 Eigen::MatrixXd CoupledModel::excitationResponse() {
   initialize();
   const double h = lastStep_;

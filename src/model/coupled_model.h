@@ -117,6 +117,12 @@ class CoupledModel {
   Eigen::VectorXd gravityResponse(const core::Vec3& direction);
   // Gravity (m/s^2) for the tongue and the bodies from the next step on.
   void setGravity(const core::Vec3& g);
+  // The same for a relative change of the tongue's matrix stiffness (FeModel::setMatrixScale):
+  // the change of the end-of-step velocities per unit change of log(scale), the signature of
+  // a "passive stiffness wrong" candidate. Backward Euler only (as gravityResponse).
+  Eigen::VectorXd stiffnessResponse();
+  // The tongue's matrix stiffness scale from the next step on (1: the model file's).
+  void setMatrixScale(double s);
   const core::Vec3& gravity() const { return spec_.gravity; }
   int numVelocities() const { return fe_->numDofs() + state_.getNU(); }
 

@@ -389,3 +389,33 @@ TEST(CoupledModel, GravityResponseIsTheLinearisationOfTheStep) {
   }
   EXPECT_THROW(m.gravityResponse(core::Vec3::Zero()), orosim::InputError);
 }
+
+TEST(CoupledModel, StiffnessResponseIsTheLinearisationOfTheStep) {
+  // The diagnosis's "passive stiffness wrong" signature: the end-of-step velocities' response
+  // to log(matrix stiffness scale), against whole steps rerun from the same state with the
+  // scale 1 +- 1 % (central difference; soft incompressibility, where the linearisation is
+  // exact up to the difference's truncation). With GGP on the tongue is deformed, so its
+  // elastic force, and the response, are not zero.
+  core::LoadedModel L = templateModel();
+  for (auto& c : L.spec.components) c.material.incompressibility = "soft";
+  model::CoupledModel m(L);
+  const auto a = activation(m, {{"GGP", 0.3}, {"SL", 0.1}, {"AT", 0.05}});
+  for (int i = 0; i < 3; ++i) m.step(0.01, a);
+  const model::CoupledModel::Snapshot s0 = m.snapshot();
+  m.step(0.01, a);
+  const Eigen::VectorXd S = m.stiffnessResponse();
+  const double d = 0.01;
+  auto rerun = [&](double scale) {
+    m.restore(s0);
+    m.setMatrixScale(scale);
+    m.step(0.01, a);
+    m.setMatrixScale(1.0);
+    return allVelocities(m);
+  };
+  const Eigen::VectorXd fd = (rerun(std::exp(d)) - rerun(std::exp(-d))) / (2 * d);
+  const double err = (S - fd).norm() / fd.norm();
+  std::printf("stiffness response: |S| = %.4g m/s, |FD| = %.4g m/s, relative difference %.3g\n", S.norm(), fd.norm(), err);
+  EXPECT_GT(fd.norm(), 1e-4);
+  EXPECT_LT(err, 0.01);
+  EXPECT_THROW(m.setMatrixScale(0.0), orosim::InputError);
+}

@@ -42,4 +42,18 @@ struct CandidateScore {
 std::vector<CandidateScore> rankCandidates(const RankingInput& in, const std::vector<Candidate>& candidates,
                                            double confoundCosine = 0.9);
 
+// The same when the observations fall into blocks with activations of their own (the steps
+// of an inverse run: each step re-fits its activations to its targets), i.e. with Ja block-
+// diagonal: each block's signatures are projected with its own Ja, and the scores,
+// amplitudes, absorbed shares and confounding are those of the stacked projected signatures
+// (equal to rankCandidates with the block-diagonal Ja written out, at a block's cost).
+struct RankingBlock {
+  Eigen::VectorXd residual;
+  Eigen::MatrixXd activationSensitivity;  // this block's Ja (may have 0 columns)
+  Eigen::VectorXd weights;                // empty: all 1
+  std::vector<Eigen::VectorXd> signatures;  // one per candidate name, in that order
+};
+std::vector<CandidateScore> rankCandidates(const std::vector<RankingBlock>& blocks, const std::vector<std::string>& names,
+                                           double lambda = 0, double confoundCosine = 0.9);
+
 }  // namespace orosim::diagnose

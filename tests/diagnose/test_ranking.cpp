@@ -85,3 +85,55 @@ TEST(Ranking, MismatchedSizesAreRefused) {
   in.lambda = -1;
   EXPECT_THROW(rankCandidates(in, {{"a", Eigen::VectorXd::Ones(4)}}), InputError);
 }
+
+TEST(Ranking, BlocksWithTheirOwnActivationsEqualTheBlockDiagonalProblem) {
+  // Three steps, each with its own activations (4, 3, 5 columns) and 20-30 observations, two
+  // candidates and a residual of 1.5 units of the first beyond the activations: the block
+  // version gives the dense version's numbers with Ja block-diagonal, to round-off, and
+  // finds theta = 1.5 (lambda = 0, where the projection removes the activations exactly).
+  std::mt19937 g(11);
+  const int rows[] = {20, 25, 30}, cols[] = {4, 3, 5};
+  std::vector<RankingBlock> blocks;
+  int m = 0, n = 0;
+  for (int b = 0; b < 3; ++b) m += rows[b], n += cols[b];
+  Eigen::MatrixXd Ja = Eigen::MatrixXd::Zero(m, n);
+  Eigen::VectorXd r(m), s1(m), s2(m), w(m);
+  int r0 = 0, c0 = 0;
+  for (int b = 0; b < 3; ++b) {
+    RankingBlock k;
+    k.activationSensitivity = randomMatrix(rows[b], cols[b], g);
+    const Eigen::VectorXd a = randomMatrix(rows[b], 1, g).col(0), c = randomMatrix(rows[b], 1, g).col(0);
+    k.signatures = {a, c};
+    k.weights = Eigen::VectorXd::LinSpaced(rows[b], 0.5, 2.0);
+    k.residual = k.activationSensitivity * randomMatrix(cols[b], 1, g).col(0) + 1.5 * a;
+    Ja.block(r0, c0, rows[b], cols[b]) = k.activationSensitivity;
+    r.segment(r0, rows[b]) = k.residual;
+    s1.segment(r0, rows[b]) = a;
+    s2.segment(r0, rows[b]) = c;
+    w.segment(r0, rows[b]) = k.weights;
+    blocks.push_back(k);
+    r0 += rows[b];
+    c0 += cols[b];
+  }
+  const std::vector<CandidateScore> got = rankCandidates(blocks, {"first", "second"});
+  RankingInput dense{r, Ja, w, 0.0};
+  const std::vector<CandidateScore> want = rankCandidates(dense, {{"first", s1}, {"second", s2}});
+  ASSERT_EQ(got.size(), 2u);
+  ASSERT_EQ(want.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(got[k].name, want[k].name);
+    EXPECT_NEAR(got[k].score, want[k].score, 1e-10 * want[0].score);
+    EXPECT_NEAR(got[k].theta, want[k].theta, 1e-10);
+    EXPECT_NEAR(got[k].absorbed, want[k].absorbed, 1e-12);
+  }
+  EXPECT_EQ(got[0].name, "first");
+  EXPECT_NEAR(got[0].theta, 1.5, 1e-10);
+  // A block with a signature count that does not match the names is refused, naming it.
+  blocks[1].signatures.pop_back();
+  try {
+    rankCandidates(blocks, {"first", "second"});
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("block 1"), std::string::npos) << e.what();
+  }
+}

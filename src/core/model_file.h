@@ -88,7 +88,9 @@ struct MuscleEndpoint {
   std::string body = "ground";  // a body, ground, or (origin or insertion only) an FE component
   Vec3 point = Vec3::Zero();    // world coordinates in the rest posture
   // On an FE component: the node the muscle pulls on. Given in the file, or found by the
-  // loader as the node at `point` (within 1 mm), which then sets `point` to that node.
+  // loader as the node at `point` (within 1 mm), which then sets `point` to that node; -1
+  // with a point farther from every node: the end is embedded in the element holding it
+  // (its pull spread over the element's nodes by the shape functions).
   int node = -1;
 };
 

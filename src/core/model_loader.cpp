@@ -85,10 +85,9 @@ LoadedModel loadModel(const std::string& modelPath) {
         int best = 0;
         for (int n = 1; n < static_cast<int>(nodes.size()); ++n)
           if ((nodes[n] - e->point).squaredNorm() < (nodes[best] - e->point).squaredNorm()) best = n;
-        const double d = (nodes[best] - e->point).norm();
-        if (d > 1e-3)
-          throw InputError(where + ": the point is " + std::to_string(d * 1e3) + " mm from the nearest node (" +
-                           std::to_string(best) + "); expected a point on a node (within 1 mm) or a 'node' index");
+        // Within 1 mm of a node: that node; else the end is embedded at the point (the coupled
+        // model finds its element and refuses a point outside the mesh).
+        if ((nodes[best] - e->point).norm() > 1e-3) continue;
         e->node = best;
       }
       e->point = nodes[e->node];

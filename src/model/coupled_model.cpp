@@ -5,6 +5,7 @@
 #include <map>
 
 #include "fem/component_builder.h"
+#include "fem/embedded_point.h"
 #include "muscles/model_muscles.h"
 #include "src/core/error.h"
 #include "src/model/contact.h"
@@ -37,11 +38,27 @@ CoupledModel::CoupledModel(const core::LoadedModel& L, const CoupledOptions& o)
   const core::VolumeMesh& mesh = L.components.at(cs.name);
   rigid_ = std::make_unique<bodies::RigidSystem>(spec_);
   muscles_ = muscles::addModelMuscles(*rigid_, spec_, [&](const core::PointMuscleSpec& mu, const core::MuscleEndpoint& e) {
-    if (e.node < 0 || e.node >= static_cast<int>(mesh.nodes.size()))
+    std::vector<std::pair<int, double>> weights;
+    if (e.node >= static_cast<int>(mesh.nodes.size()))
       throw InputError(L.path + ": muscle '" + mu.name + "': its end on '" + e.body + "' names no node of the mesh");
+    if (e.node >= 0) {
+      weights = {{e.node, 1.0}};
+    } else {
+      try {
+        const fem::EmbeddedPoint ep = fem::EmbeddedPoint::atReferencePosition(mesh, e.point);
+        for (const auto& [n, w] : ep.weights())
+          if (w != 0) weights.push_back({n, w});
+      } catch (const InputError&) {
+        throw InputError(L.path + ": muscle '" + mu.name + "': its end (" + std::to_string(e.point[0] * 1e3) + ", " +
+                         std::to_string(e.point[1] * 1e3) + ", " + std::to_string(e.point[2] * 1e3) +
+                         ") mm is neither within 1 mm of a node of '" + e.body + "' nor inside its mesh");
+      }
+    }
     muscles::ExternalPoint& p = nodePoints_.emplace_back();
-    p.position = SimTK::Vec3(mesh.nodes[e.node][0], mesh.nodes[e.node][1], mesh.nodes[e.node][2]);
-    nodeEnds_.push_back({mu.name, e.node, &p});
+    core::Vec3 at = core::Vec3::Zero();
+    for (const auto& [n, w] : weights) at += w * mesh.nodes[n];
+    p.position = SimTK::Vec3(at[0], at[1], at[2]);
+    nodeEnds_.push_back({mu.name, weights, &p});
     return &p;
   });
   fe_ = fem::buildComponent(cs, mesh, spec_.gravity, L.path);
@@ -70,9 +87,11 @@ CoupledModel::CoupledModel(const core::LoadedModel& L, const CoupledOptions& o)
     }
   }
   for (const NodeEnd& e : nodeEnds_)
-    if (owner.count(e.node))
-      throw InputError(L.path + ": muscle '" + e.muscle + "': node " + std::to_string(e.node) + " of '" + cs.name +
-                       "' is attached to '" + owner.at(e.node) + "'; a muscle on the tongue must end on a free node");
+    for (const auto& [n, w] : e.weights)
+      if (owner.count(n))
+        throw InputError(L.path + ": muscle '" + e.muscle + "': node " + std::to_string(n) + " of '" + cs.name +
+                         "' is attached to '" + owner.at(n) + "'; a muscle on the tongue must end on a free node (or inside an "
+                         "element of free nodes)");
   if (o.contact) {
     auto it = L.surfaces.end();
     for (const core::SurfaceSpec& s : spec_.surfaces)
@@ -104,7 +123,7 @@ void CoupledModel::initialize() {
     std::vector<NodeMuscles::End> ends;
     for (const NodeEnd& e : nodeEnds_) {
       const auto m = std::find_if(muscles_.begin(), muscles_.end(), [&](const auto& p) { return p->params().name == e.muscle; });
-      ends.push_back({m->get(), e.node, e.point});
+      ends.push_back({m->get(), e.weights, e.point});
     }
     nodeMuscles_ = std::make_unique<NodeMuscles>(*coupling_, rigid_->system, state_, std::move(ends));
     nodeMuscles_->sync(solver_->positions(), solver_->velocities());

@@ -154,7 +154,7 @@ class CoupledModel {
   std::deque<muscles::ExternalPoint> nodePoints_;
   struct NodeEnd {
     std::string muscle;
-    int node;
+    std::vector<std::pair<int, double>> weights;  // node and weight (one node, or an element's shape functions)
     muscles::ExternalPoint* point;
   };
   std::vector<NodeEnd> nodeEnds_;

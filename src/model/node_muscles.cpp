@@ -1,5 +1,6 @@
 #include "src/model/node_muscles.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 
 #include "src/core/error.h"
@@ -30,7 +31,7 @@ void NodeMuscles::beginStep(double h, bool trapezoidal, const fem::Vector& xn, c
   xn_ = xn;
   vn_ = h > 0 ? vn : fem::Vector::Zero(vn.size());  // a static solve is at rest
   place(xn);
-  for (const End& e : ends_) e.point->velocity = toSimTK(vn_.segment<3>(3 * e.node));
+  for (const End& e : ends_) e.point->velocity = toSimTK(endOf(e, vn_));
 }
 
 void NodeMuscles::sync(const fem::Vector& x, const fem::Vector& v) {
@@ -41,12 +42,18 @@ void NodeMuscles::sync(const fem::Vector& x, const fem::Vector& v) {
   place(x);
 }
 
+fem::Vec3 NodeMuscles::endOf(const End& e, const fem::Vector& x) const {
+  fem::Vec3 p = fem::Vec3::Zero();
+  for (const auto& [n, w] : e.weights) p += w * x.segment<3>(3 * n);
+  return p;
+}
+
 void NodeMuscles::place(const fem::Vector& x) const {
   for (const End& e : ends_) {
-    const fem::Vec3 p = x.segment<3>(3 * e.node);
-    fem::Vec3 v = vn_.size() == x.size() ? fem::Vec3(vn_.segment<3>(3 * e.node)) : fem::Vec3::Zero();
+    const fem::Vec3 p = endOf(e, x);
+    fem::Vec3 v = vn_.size() == x.size() ? endOf(e, vn_) : fem::Vec3::Zero();
     if (h_ > 0 && xn_.size() == x.size()) {
-      const fem::Vec3 d = p - xn_.segment<3>(3 * e.node);
+      const fem::Vec3 d = p - endOf(e, xn_);
       v = trap_ ? fem::Vec3(2.0 * d / h_ - v) : fem::Vec3(d / h_);
     }
     e.point->position = toSimTK(p);
@@ -61,11 +68,10 @@ NodeMuscles::Local NodeMuscles::evaluate(std::size_t k, const fem::Vector& x) co
   system_.realize(s_, SimTK::Stage::Velocity);
   Local o;
   o.neighbour = path.front().external == e.point ? 1 : static_cast<int>(path.size()) - 2;
-  const SimTK::Vec3 d = pathPoint(path[o.neighbour], s_) - toSimTK(x.segment<3>(3 * e.node));
+  const SimTK::Vec3 d = pathPoint(path[o.neighbour], s_) - toSimTK(endOf(e, x));
   o.l1 = d.norm();
   if (!(o.l1 > 1e-9))
-    throw NumericalError("muscle '" + m.params().name + "': its FE node " + std::to_string(e.node) +
-                         " reached the next point of its path (zero length)");
+    throw NumericalError("muscle '" + m.params().name + "': its end on the tongue reached the next point of its path (zero length)");
   o.u = d / o.l1;
   const double l = m.getLength(s_), ldot = m.getLengtheningSpeed(s_), a = m.getActivation(s_);
   o.T = m.tension(l, ldot, a);
@@ -84,12 +90,17 @@ double NodeMuscles::add(const fem::Vector& x, fem::Vector& f, fem::SparseMatrix*
   place(x);
   for (std::size_t k = 0; k < ends_.size(); ++k) {
     const Local o = evaluate(k, x);
-    const int n = ends_[k].node;
-    for (int i = 0; i < 3; ++i) f[3 * n + i] -= o.T * o.u[i];  // the pull on the node enters f with a minus
+    const auto& W = ends_[k].weights;
+    for (const auto& [n, w] : W)
+      for (int i = 0; i < 3; ++i) f[3 * n + i] -= w * o.T * o.u[i];  // the pull on the end enters f with a minus
     if (!K) continue;
+    Eigen::Matrix3d Km;
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        K->coeffRef(3 * n + i, 3 * n + j) += o.dTdl * o.u[i] * o.u[j] + o.T / o.l1 * ((i == j ? 1.0 : 0.0) - o.u[i] * o.u[j]);
+      for (int j = 0; j < 3; ++j) Km(i, j) = o.dTdl * o.u[i] * o.u[j] + o.T / o.l1 * ((i == j ? 1.0 : 0.0) - o.u[i] * o.u[j]);
+    for (const auto& [a, wa] : W)
+      for (const auto& [b, wb] : W)
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) K->coeffRef(3 * a + i, 3 * b + j) += wa * wb * Km(i, j);
   }
   return 0;  // not conservative (activation, damping; the body end's work is not the FE's)
 }
@@ -116,7 +127,8 @@ void NodeMuscles::couplingDerivative(const fem::Vector& x, std::vector<fem::Coup
     const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - u * u.transpose();
     // f holds -g at the node: d f / dz = -(u dT/dz + T / l_1 P J_1).
     const Eigen::MatrixXd D = -(u * (o.dTdl * dl) + o.T / o.l1 * P * J[o.neighbour]);
-    for (int i = 0; i < 3; ++i) rows->push_back({3 * e.node + i, D.row(i)});
+    for (const auto& [n, w] : e.weights)
+      for (int i = 0; i < 3; ++i) rows->push_back({3 * n + i, w * D.row(i)});
   }
 }
 

@@ -1,5 +1,5 @@
-// Point-to-point muscles with one end on an FE node (the other on a body or ground, via
-// points on bodies): the FE side of the coupled step. The muscle itself is an ordinary
+// Point-to-point muscles with one end on an FE node or embedded in an element (the other on
+// a body or ground, via points on bodies): the FE side of the coupled step. The muscle itself is an ordinary
 // Simbody force (muscles/point_muscle.h) whose node end is an ExternalPoint kept here at the
 // node's trial position and velocity; it pulls the body end towards the node. This term
 // pulls the node towards the path's next point with the same tension T(l, ldot, a), and
@@ -10,7 +10,8 @@
 //   -d g/d x_node = (T_l + T_v c) u u' + T / l_1 (I - u u')
 //   -d g/d z      = -(u (T_l + T_v c) dl/dz + T / l_1 (I - u u') J_1)
 //
-// with g = T u the pull on the node, u the unit vector to the adjacent path point (at l_1,
+// (an embedded end spreads g over its element's nodes with the shape-function weights w_k:
+// f_k -= w_k g, K_kl += w_k w_l (-dg/dx), rows w_k (-dg/dz)), with g = T u the pull on the end, u the unit vector to the adjacent path point (at l_1,
 // Jacobian J_1 = d p_1 / dz), l the whole path length, T_l and T_v the tension's partial
 // derivatives (central differences of the muscle's own tension curve) and c = d ldot / d l
 // of the rule (1/h backward Euler, 2/h trapezoidal, 0 static). With damping, the change of
@@ -35,8 +36,10 @@ class NodeMuscles : public fem::ForceTerm {
  public:
   struct End {
     const muscles::PointMuscle* muscle = nullptr;
-    int node = -1;
-    muscles::ExternalPoint* point = nullptr;  // the muscle's path point at the node
+    // The end's position is sum_k w_k x_{node_k}: one node with weight 1, or the shape
+    // functions of the element an embedded end lies in (fem::EmbeddedPoint).
+    std::vector<std::pair<int, double>> weights;
+    muscles::ExternalPoint* point = nullptr;  // the muscle's path point at the end
   };
   // The ends must be the first or last point of their muscle's path.
   NodeMuscles(const RigidCoupling& coupling, const SimTK::MultibodySystem& system, SimTK::State& state, std::vector<End> ends);
@@ -55,9 +58,10 @@ class NodeMuscles : public fem::ForceTerm {
  private:
   struct Local {  // one end at a trial configuration
     double T = 0, dTdl = 0, l1 = 0;
-    SimTK::Vec3 u{0};  // unit vector from the node to the adjacent path point
+    SimTK::Vec3 u{0};  // unit vector from the end to the adjacent path point
     int neighbour = -1;
   };
+  fem::Vec3 endOf(const End& e, const fem::Vector& x) const;
   Local evaluate(std::size_t k, const fem::Vector& x) const;
   void place(const fem::Vector& x) const;  // the external points at x (and its rule velocity)
 

@@ -4,9 +4,12 @@
 // trapezoidal rule with the muscle's potential.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
+#include <set>
 #include <fstream>
 
+#include "src/core/element_shape.h"
 #include "src/core/error.h"
 #include "src/core/model_loader.h"
 #include "src/model/coupled_model.h"
@@ -117,7 +120,7 @@ TEST(NodeMuscles, ModelFileEndsOnANodeByPointOrIndexWithClearErrors) {
   // The written file names the node: it reads back the same.
   const std::string json = core::modelToJson(L.spec);
   EXPECT_NE(json.find("\"node\": " + std::to_string(node)), std::string::npos);
-  // A point 3 mm from every node, an index beyond the mesh, a node on the mandible's
+  // A point 20 mm above the dorsum (neither on a node nor in the mesh), an index beyond the mesh, a node on the mandible's
   // attachment, a node end on a body and both ends on the tongue: each refused, naming it.
   auto refused = [&](const std::string& name, const std::function<void(core::ModelSpec&)>& edit, const std::string& expect) {
     try {
@@ -131,7 +134,7 @@ TEST(NodeMuscles, ModelFileEndsOnANodeByPointOrIndexWithClearErrors) {
     }
   };
   const core::Vec3 above = p + core::Vec3(0, 0, 0.02);
-  refused("far", [&](core::ModelSpec& s) { s.muscles.push_back(nodeMuscleSpec(s, above)); }, "from the nearest node");
+  refused("far", [&](core::ModelSpec& s) { s.muscles.push_back(nodeMuscleSpec(s, above)); }, "nor inside its mesh");
   refused("range", [&](core::ModelSpec& s) {
     auto mu = nodeMuscleSpec(s, p);
     mu.insertion.node = 1000000;
@@ -167,7 +170,8 @@ TEST(NodeMuscles, PullTheNodeAndTheBodyTowardsEachOther) {
   const model::NodeMuscles* nm = m.nodeMuscles();
   ASSERT_NE(nm, nullptr);
   ASSERT_EQ(nm->ends().size(), 1u);
-  const int node = nm->ends()[0].node;
+  ASSERT_EQ(nm->ends()[0].weights.size(), 1u);
+  const int node = nm->ends()[0].weights[0].first;
   const auto a = activation(m, {{"HN", 0.5}});
   const std::vector<double> off(a.size(), 0.0);
   for (int i = 0; i < 20; ++i) {
@@ -284,72 +288,71 @@ TEST(NodeMuscles, TrapezoidalRuleKeepsEnergyPlusTheMusclesPotential) {
   EXPECT_GT(exchanged, 1e-5);
   EXPECT_LT(worst, 0.01 * exchanged);
 }
-TEST(NodeMuscles, TangentAndCouplingDerivativeMatchFiniteDifferences) {
-  // The term's K block (d f / d x at the node) and its coupling rows (d f / dz) against
-  // central differences of its own force, after two steps with HN and a jaw opener on. The
-  // muscle has no damping here: with damping the tangent leaves out the rank-one part
-  // T_v u w' / l_1 (w the relative velocity across the line; not symmetric), which the
-  // response test (damped) shows costs nothing measurable.
-  model::CoupledModel m(withNodeMuscle(1, 0.0));
+namespace {
+// The term's tangent blocks and coupling rows against central differences of its own force,
+// and the bodies' residual's derivative with respect to the end's nodes against the rows'
+// transpose; returns the worst relative errors (K, rows, transpose).
+std::array<double, 3> tangentErrors(const core::LoadedModel& L) {
+  model::CoupledModel m(L);
   const auto a = activation(m, {{"HN", 0.4}, {"AD", 0.1}});
   for (int i = 0; i < 2; ++i) m.step(0.01, a);
   model::NodeMuscles& nm = *m.nodeMuscles();
-  const int node = nm.ends()[0].node, nx = m.tongue().numDofs(), nz = m.coupling().numUnknowns();
+  const auto& W = nm.ends()[0].weights;
+  const int nx = m.tongue().numDofs(), nz = m.coupling().numUnknowns();
   fem::Vector x = m.solver().positions();
-  // A trial configuration inside a step: the bodies at a small increment, the node moved.
+  // A trial configuration inside a step: the bodies at a small increment, the end moved.
   nm.beginStep(0.01, false, x, m.solver().velocities());
   m.coupling().beginStep(0.01, false);
   Eigen::VectorXd z = m.coupling().predictor() + Eigen::VectorXd::Constant(nz, 1e-4);
   m.coupling().setIncrement(z);
-  x.segment<3>(3 * node) += fem::Vec3(0.3e-3, -0.2e-3, 0.5e-3);
+  for (const auto& [n, w] : W) x.segment<3>(3 * n) += fem::Vec3(0.3e-3, -0.2e-3, 0.5e-3);
   auto force = [&](const fem::Vector& xx) {
     fem::Vector f = fem::Vector::Zero(nx);
     nm.add(xx, f, nullptr);
-    return Eigen::Vector3d(f.segment<3>(3 * node));
+    return f;
   };
   fem::SparseMatrix K = m.tongue().pattern();
-  K.setZero();
   for (int k = 0; k < K.nonZeros(); ++k) K.valuePtr()[k] = 0;
   fem::Vector f0 = fem::Vector::Zero(nx);
   nm.add(x, f0, &K);
   std::vector<fem::CouplingRow> rows;
   nm.couplingDerivative(x, &rows);
-  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows.size(), 3 * W.size());
   const double h = 1e-7;
-  double errK = 0, scaleK = 0, errZ = 0, scaleZ = 0;
-  for (int j = 0; j < 3; ++j) {
-    fem::Vector xp = x, xm = x;
-    xp[3 * node + j] += h;
-    xm[3 * node + j] -= h;
-    const Eigen::Vector3d fd = (force(xp) - force(xm)) / (2 * h);
-    for (int i = 0; i < 3; ++i) {
-      errK = std::max(errK, std::abs(K.coeff(3 * node + i, 3 * node + j) - fd[i]));
-      scaleK = std::max(scaleK, std::abs(fd[i]));
+  double errK = 0, scaleK = 0, errZ = 0, scaleZ = 0, errT = 0, scaleT = 0;
+  for (const auto& [b, wb] : W)
+    for (int j = 0; j < 3; ++j) {
+      fem::Vector xp = x, xm = x;
+      xp[3 * b + j] += h;
+      xm[3 * b + j] -= h;
+      const fem::Vector fd = (force(xp) - force(xm)) / (2 * h);
+      for (const auto& [a2, wa] : W)
+        for (int i = 0; i < 3; ++i) {
+          errK = std::max(errK, std::abs(K.coeff(3 * a2 + i, 3 * b + j) - fd[3 * a2 + i]));
+          scaleK = std::max(scaleK, std::abs(fd[3 * a2 + i]));
+        }
     }
-  }
   for (int j = 0; j < nz; ++j) {
     Eigen::VectorXd zp = z, zm = z;
     zp[j] += h;
     zm[j] -= h;
     m.coupling().setIncrement(zp);
-    const Eigen::Vector3d fp = force(x);
+    const fem::Vector fp = force(x);
     m.coupling().setIncrement(zm);
-    const Eigen::Vector3d fm = force(x);
-    const Eigen::Vector3d fd = (fp - fm) / (2 * h);
-    for (int i = 0; i < 3; ++i) {
-      errZ = std::max(errZ, std::abs(rows[i].d[j] - fd[i]));
-      scaleZ = std::max(scaleZ, std::abs(fd[i]));
+    const fem::Vector fd = (fp - force(x)) / (2 * h);
+    for (const fem::CouplingRow& r : rows) {
+      errZ = std::max(errZ, std::abs(r.d[j] - fd[r.dof]));
+      scaleZ = std::max(scaleZ, std::abs(fd[r.dof]));
     }
   }
   m.coupling().setIncrement(z);
-  // The bodies' side: d r / d x_node (the muscle's Simbody force on the hyoid moves with the
-  // node) is the transpose of the rows, as the bordered system assumes.
-  double errT = 0, scaleT = 0;
+  // The bodies' side: d r / d x (the muscle's Simbody force moves with the end) is the
+  // transpose of the rows, as the bordered system assumes.
   const Eigen::VectorXd Rc = m.coupling().reactions(), lam = m.coupling().multipliers();
-  for (int j = 0; j < 3; ++j) {
+  for (const fem::CouplingRow& row : rows) {
     fem::Vector xp = x, xm = x;
-    xp[3 * node + j] += h;
-    xm[3 * node + j] -= h;
+    xp[row.dof] += h;
+    xm[row.dof] -= h;
     Eigen::VectorXd rp, rm;
     force(xp);
     m.coupling().residual(Rc, lam, &rp, nullptr);
@@ -357,17 +360,85 @@ TEST(NodeMuscles, TangentAndCouplingDerivativeMatchFiniteDifferences) {
     m.coupling().residual(Rc, lam, &rm, nullptr);
     const Eigen::VectorXd fd = (rp - rm) / (2 * h);
     for (int i = 0; i < nz; ++i) {
-      errT = std::max(errT, std::abs(rows[j].d[i] - fd[i]));
+      errT = std::max(errT, std::abs(row.d[i] - fd[i]));
       scaleT = std::max(scaleT, std::abs(fd[i]));
     }
   }
   force(x);
-  std::printf("bodies' residual per node position: max |D' - FD| %.3g of %.3g\n", errT, scaleT);
-  EXPECT_LT(errT, 1e-4 * scaleT);
-  std::printf("node muscle tangent: max |K - FD| %.3g of %.3g N/m; coupling rows: max |D - FD| %.3g of %.3g N per unit z\n", errK,
-              scaleK, errZ, scaleZ);
+  std::printf("end on %zu node(s): max |K - FD| %.3g of %.3g N/m; coupling rows %.3g of %.3g; bodies' residual per end "
+              "position %.3g of %.3g\n",
+              W.size(), errK, scaleK, errZ, scaleZ, errT, scaleT);
   EXPECT_GT(scaleK, 1e-3);
   EXPECT_GT(scaleZ, 1e-3);
-  EXPECT_LT(errK, 1e-4 * scaleK);
-  EXPECT_LT(errZ, 1e-4 * scaleZ);
+  EXPECT_GT(scaleT, 1e-3);
+  return {errK / scaleK, errZ / scaleZ, errT / scaleT};
+}
+
+// The centroid of an element next to `node` whose nodes are all free (for an embedded end).
+core::Vec3 freeElementCentroid(const core::LoadedModel& L, int node) {
+  const core::VolumeMesh& T = L.components.begin()->second;
+  std::set<int> attached;
+  for (const auto& [name, set] : T.nodeSets)
+    if (name.rfind("attach_", 0) == 0) attached.insert(set.begin(), set.end());
+  for (int e = 0; e < static_cast<int>(T.cells.size()); ++e) {
+    const core::Cell& c = T.cells[e];
+    bool has = false, free = true;
+    for (int k = 0; k < c.size(); ++k) has = has || c.v[k] == node, free = free && !attached.count(c.v[k]);
+    if (has && free) return core::cellCentroid(T, e);
+  }
+  ADD_FAILURE() << "no free element at node " << node;
+  return T.nodes[node];
+}
+}  // namespace
+
+TEST(NodeMuscles, TangentAndCouplingDerivativeMatchFiniteDifferences) {
+  // The term's K blocks and coupling rows against central differences of its own force,
+  // after two steps with HN and a jaw opener on, for an end on a node and an end embedded in
+  // an element (its pull spread by the shape functions: K couples the element's nodes). The
+  // muscle has no damping here: with damping the tangent leaves out the rank-one part
+  // T_v u w' / l_1 (w the relative velocity across the line; not symmetric), which the
+  // response test (damped) shows costs nothing measurable.
+  const core::LoadedModel onNode = withNodeMuscle(1, 0.0);
+  core::LoadedModel embedded = onNode;
+  core::MuscleEndpoint& end = embedded.spec.muscles.back().insertion;
+  end.point = freeElementCentroid(embedded, end.node);
+  end.node = -1;
+  for (const core::LoadedModel* L : std::array<const core::LoadedModel*, 2>{&onNode, &embedded})
+    for (double e : tangentErrors(*L)) EXPECT_LT(e, 1e-4);
+}
+
+TEST(NodeMuscles, AnEmbeddedEndSpreadsItsPullOverItsElement) {
+  // A muscle end inside an element: 8 nodes with the shape functions' weights (summing to 1),
+  // the end where they put it, and H's column for the muscle within 1 % of rerun steps.
+  core::LoadedModel L = withNodeMuscle(2, 0.1);
+  core::MuscleEndpoint& end = L.spec.muscles.back().insertion;
+  const core::Vec3 at = freeElementCentroid(L, end.node);
+  end.point = at;
+  end.node = -1;
+  model::CoupledModel m(L);
+  m.initialize();
+  const auto& W = m.nodeMuscles()->ends()[0].weights;
+  double sum = 0;
+  core::Vec3 p = core::Vec3::Zero();
+  for (const auto& [n, w] : W) sum += w, p += w * m.tongue().mesh().nodes[n];
+  std::printf("embedded end: %zu nodes, weights sum %.15f, end %.3g mm from the point\n", W.size(), sum, (p - at).norm() * 1e3);
+  EXPECT_GE(W.size(), 4u);
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_LT((p - at).norm(), 1e-9);
+  const auto a = activation(m, {{"HN", 0.3}, {"GGP", 0.2}});
+  for (int i = 0; i < 3; ++i) m.step(0.01, a);
+  const model::CoupledModel::Snapshot s0 = m.snapshot();
+  m.step(0.01, a);
+  const Eigen::MatrixXd H = m.excitationResponse();
+  const Eigen::VectorXd v0 = allVelocities(m);
+  const int k = m.exciters().index("HN");
+  m.restore(s0);
+  std::vector<double> ak = a;
+  ak[k] += 0.002;
+  m.step(0.01, ak);
+  const Eigen::VectorXd fd = (allVelocities(m) - v0) / 0.002;
+  const double err = (H.col(k) - fd).norm() / fd.norm();
+  std::printf("embedded end: H column HN |H| = %.4g, |FD| = %.4g, relative difference %.3g\n", H.col(k).norm(), fd.norm(), err);
+  EXPECT_GT(fd.norm(), 1e-3);
+  EXPECT_LT(err, 0.01);
 }

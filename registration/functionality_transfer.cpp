@@ -11,6 +11,7 @@
 
 #include "registration/anatomy_transfer.h"
 #include "src/core/csv.h"
+#include "src/core/element_shape.h"
 #include "src/core/error.h"
 #include "src/core/io_surface.h"
 #include "src/core/io_vtk.h"
@@ -66,6 +67,23 @@ double pathLength(const core::PointMuscleSpec& m) {
 Vec3 carryNormal(const Matrix3d& A, const Vec3& n) {
   const Vec3 m = A.inverse().transpose() * n;
   return m.norm() > 0 ? Vec3(m.normalized()) : n;
+}
+
+// A point inside the template's mesh `rest` carried to the same natural coordinates of the
+// same element of `now` (same connectivity). InputError when the point is in no element.
+Vec3 embeddedPoint(const core::VolumeMesh& rest, const core::VolumeMesh& now, const Vec3& X, const std::string& muscle) {
+  for (int e = 0; e < static_cast<int>(rest.cells.size()); ++e) {
+    Vec3 xi;
+    const core::Cell& c = rest.cells[e];
+    if (!core::mapToNatural(rest, e, X, xi) || !core::insideReference(c.type, xi, 1e-9)) continue;
+    Eigen::VectorXd N;
+    Eigen::MatrixXd dN;
+    core::shapeFunctions(c.type, xi, N, dN);
+    Vec3 x = Vec3::Zero();
+    for (int a = 0; a < c.size(); ++a) x += N[a] * now.nodes[c.v[a]];
+    return x;
+  }
+  throw InputError("functionality transfer: muscle '" + muscle + "': its end inside the tongue lies in no element of the template");
 }
 
 }  // namespace
@@ -211,10 +229,13 @@ core::LoadedModel transferFunctionality(const core::LoadedModel& templ, const co
     const double L0 = pathLength(m);
     for (core::MuscleEndpoint* e : {&m.origin, &m.insertion}) {
       const auto c = out.components.find(e->body);
-      if (c != out.components.end() && e->node >= 0 && e->node < static_cast<int>(c->second.nodes.size()))
-        e->point = c->second.nodes[e->node];  // an end on an FE node goes with the node
-      else
+      if (c == out.components.end()) {
         e->point = movePoint(e->body, e->point);
+      } else if (e->node >= 0 && e->node < static_cast<int>(c->second.nodes.size())) {
+        e->point = c->second.nodes[e->node];  // an end on an FE node goes with the node
+      } else {
+        e->point = embeddedPoint(templ.components.at(e->body), c->second, e->point, m.name);  // with its element
+      }
     }
     for (auto& v : m.via) v.point = movePoint(v.body, v.point), ++rep.viaPoints;
     const double L1 = pathLength(m);

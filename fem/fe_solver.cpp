@@ -465,7 +465,8 @@ SolveStats FeSolver::newton(double h, Kind kind, Vector& x, const Vector& xn, co
     }
     if (pending) lastStep = alpha * std::max(dx.lpNorm<Eigen::Infinity>(), nz ? dz.lpNorm<Eigen::Infinity>() : 0.0);
     pending = false;
-    core::logDebug() << "newton " << solves << ": residual " << rn << " N (bodies " << (coupling_ ? rTot.norm() : 0.0) << "), alpha " << alpha << ", last update " << lastStep << " m"
+    core::logDebug() << "newton " << solves << ": residual " << rn << " N (bodies " << (coupling_ ? rTot.norm() : 0.0)
+                     << "), alpha " << alpha << ", last update " << lastStep << " m"
                      << (coupling_ ? ", constraint error " + std::to_string(phiErr) + " m" : std::string());
     // Tolerances. The tight one refers to the step: its first residual, or the internal
     // forces there when larger (a step that starts nearly at rest is not solved to

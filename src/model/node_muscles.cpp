@@ -30,8 +30,7 @@ void NodeMuscles::beginStep(double h, bool trapezoidal, const fem::Vector& xn, c
   trap_ = trapezoidal && h > 0;
   xn_ = xn;
   vn_ = h > 0 ? vn : fem::Vector::Zero(vn.size());  // a static solve is at rest
-  place(xn);
-  for (const End& e : ends_) e.point->velocity = toSimTK(endOf(e, vn_));
+  place(xn);  // at the start: the start velocity
 }
 
 void NodeMuscles::sync(const fem::Vector& x, const fem::Vector& v) {
@@ -52,7 +51,9 @@ void NodeMuscles::place(const fem::Vector& x) const {
   for (const End& e : ends_) {
     const fem::Vec3 p = endOf(e, x);
     fem::Vec3 v = vn_.size() == x.size() ? endOf(e, vn_) : fem::Vec3::Zero();
-    if (h_ > 0 && xn_.size() == x.size()) {
+    // Inside a step the end's velocity is the rule's at the trial position; at the step's
+    // start itself (the start-of-step force of the trapezoidal rule) it is the start velocity.
+    if (h_ > 0 && xn_.size() == x.size() && p != endOf(e, xn_)) {
       const fem::Vec3 d = p - endOf(e, xn_);
       v = trap_ ? fem::Vec3(2.0 * d / h_ - v) : fem::Vec3(d / h_);
     }

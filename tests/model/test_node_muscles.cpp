@@ -300,6 +300,19 @@ std::array<double, 3> tangentErrors(const core::LoadedModel& L) {
   const auto& W = nm.ends()[0].weights;
   const int nx = m.tongue().numDofs(), nz = m.coupling().numUnknowns();
   fem::Vector x = m.solver().positions();
+  // At a step's start (the trapezoidal rule's start-of-step force) the end moves with the
+  // start velocity, not with the rule's end-of-step formula (which would give -v_n there).
+  {
+    const fem::Vector& v = m.solver().velocities();
+    nm.beginStep(0.01, true, x, v);
+    fem::Vector g = fem::Vector::Zero(nx);
+    nm.add(x, g, nullptr);
+    fem::Vec3 vEnd = fem::Vec3::Zero();
+    for (const auto& [n, w] : W) vEnd += w * v.segment<3>(3 * n);
+    const SimTK::Vec3 got = nm.ends()[0].point->velocity;
+    EXPECT_GT(vEnd.norm(), 1e-6);
+    EXPECT_LT((fem::Vec3(got[0], got[1], got[2]) - vEnd).norm(), 1e-12 * vEnd.norm());
+  }
   // A trial configuration inside a step: the bodies at a small increment, the end moved.
   nm.beginStep(0.01, false, x, m.solver().velocities());
   m.coupling().beginStep(0.01, false);

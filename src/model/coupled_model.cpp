@@ -299,9 +299,15 @@ Eigen::VectorXd CoupledModel::stiffnessResponse() {
   const double s0 = fe_->matrixScale(), delta = 1e-3;
   fem::Vector f0, f1;
   fe_->assemble(x, &f0, nullptr);
-  fe_->setMatrixScale(s0 * (1 + delta));
-  fe_->assemble(x, &f1, nullptr);
-  fe_->setMatrixScale(s0);
+  {
+    struct Restore {  // the scale goes back even when the assembly throws
+      fem::FeModel& m;
+      double s;
+      ~Restore() { m.setMatrixScale(s); }
+    } restore{*fe_, s0};
+    fe_->setMatrixScale(s0 * (1 + delta));
+    fe_->assemble(x, &f1, nullptr);
+  }
   const int nx = fe_->numDofs(), nu = state_.getNU();
   Eigen::MatrixXd dRf(nx, 1), dx, dz;
   dRf.col(0) = -(f1 - f0) / delta;  // per unit of log(scale): the bodies' residual does not depend on it

@@ -72,18 +72,9 @@ Vec3 carryNormal(const Matrix3d& A, const Vec3& n) {
 // A point inside the template's mesh `rest` carried to the same natural coordinates of the
 // same element of `now` (same connectivity). InputError when the point is in no element.
 Vec3 embeddedPoint(const core::VolumeMesh& rest, const core::VolumeMesh& now, const Vec3& X, const std::string& muscle) {
-  for (int e = 0; e < static_cast<int>(rest.cells.size()); ++e) {
-    Vec3 xi;
-    const core::Cell& c = rest.cells[e];
-    if (!core::mapToNatural(rest, e, X, xi) || !core::insideReference(c.type, xi, 1e-9)) continue;
-    Eigen::VectorXd N;
-    Eigen::MatrixXd dN;
-    core::shapeFunctions(c.type, xi, N, dN);
-    Vec3 x = Vec3::Zero();
-    for (int a = 0; a < c.size(); ++a) x += N[a] * now.nodes[c.v[a]];
-    return x;
-  }
-  throw InputError("functionality transfer: muscle '" + muscle + "': its end inside the tongue lies in no element of the template");
+  const std::optional<core::MaterialPoint> p = core::locatePoint(rest, X);
+  if (!p) throw InputError("functionality transfer: muscle '" + muscle + "': its end inside the tongue lies in no element of the template");
+  return core::materialPosition(rest, now.nodes, *p);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "src/core/element_shape.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <cmath>
 
@@ -247,6 +248,41 @@ Vec3 cellCentroid(const VolumeMesh& mesh, int cell) {
   Vec3 s = Vec3::Zero();
   for (int i = 0; i < c.size(); ++i) s += mesh.nodes[c.v[i]];
   return s / c.size();
+}
+
+std::optional<MaterialPoint> locatePoint(const VolumeMesh& mesh, const Vec3& X, double tol) {
+  int best = -1;
+  double bestOut = 1e300;
+  Vec3 bestXi;
+  for (int e = 0; e < static_cast<int>(mesh.cells.size()); ++e) {
+    // Cheap reject by the cell's bounding box.
+    const Cell& c = mesh.cells[e];
+    Eigen::AlignedBox3d box;
+    for (int a = 0; a < c.size(); ++a) box.extend(mesh.nodes[c.v[a]]);
+    if (box.exteriorDistance(X) > tol * (1 + box.diagonal().norm())) continue;
+    Vec3 xi;
+    if (!mapToNatural(mesh, e, X, xi)) continue;
+    if (insideReference(c.type, xi, 1e-9)) return MaterialPoint{e, xi};
+    const Vec3 r = referenceNodes(c.type).colwise().mean().transpose();
+    const double out = (xi - r).norm();
+    if (out < bestOut && insideReference(c.type, xi, 1e-6)) {
+      bestOut = out;
+      best = e;
+      bestXi = xi;
+    }
+  }
+  if (best >= 0) return MaterialPoint{best, bestXi};
+  return std::nullopt;
+}
+
+Vec3 materialPosition(const VolumeMesh& mesh, const std::vector<Vec3>& nodes, const MaterialPoint& p) {
+  Eigen::VectorXd N;
+  Eigen::MatrixXd dN;
+  const Cell& c = mesh.cells.at(p.element);
+  shapeFunctions(c.type, p.xi, N, dN);
+  Vec3 x = Vec3::Zero();
+  for (int a = 0; a < c.size(); ++a) x += N[a] * nodes[c.v[a]];
+  return x;
 }
 
 }  // namespace orosim::core

@@ -4,6 +4,7 @@
 // parametrisation, apex at t = 1). A cell is positively oriented when det(dx/dxi) > 0.
 #pragma once
 #include <Eigen/Core>
+#include <optional>
 #include <vector>
 
 #include "src/core/mesh.h"
@@ -37,5 +38,12 @@ bool insideReference(CellType t, const Vec3& xi, double eps = 1e-9);
 // Volume by quadrature of det J.
 double cellVolume(const VolumeMesh& mesh, int cell);
 Vec3 cellCentroid(const VolumeMesh& mesh, int cell);
+// The element and natural coordinates of point X of `mesh`: the first element holding it,
+// else (X on an element's surface up to rounding) the one it is nearest the centre of among
+// those holding it within 1e-6 in natural coordinates; elements whose bounding box misses X
+// by more than tol (relative to the box) are skipped. nullopt outside the mesh.
+std::optional<MaterialPoint> locatePoint(const VolumeMesh& mesh, const Vec3& X, double tol = 1e-9);
+// The position of material point p with the mesh's connectivity on the nodes `nodes`.
+Vec3 materialPosition(const VolumeMesh& mesh, const std::vector<Vec3>& nodes, const MaterialPoint& p);
 
 }  // namespace orosim::core

@@ -244,6 +244,27 @@ void CoupledModel::prepareResponse() {
     solver_->relinearize(1.0);
 }
 
+double CoupledModel::responseStep(const std::string& what, const char* trapezoidalReason) {
+  initialize();
+  if (!(lastStep_ > 0)) throw InputError(what + ": take a step first (it linearises the last step)");
+  if (trapezoidalReason && options_.solver.integrator == fem::Integrator::Trapezoidal)
+    throw InputError(what + ": only for backward Euler steps (" + trapezoidalReason + ")");
+  return lastStep_;
+}
+
+Eigen::MatrixXd CoupledModel::velocityResponse(const Eigen::MatrixXd& dRf, const Eigen::MatrixXd& dRz) const {
+  // One bordered solve for all columns (a multi-column back-solve with the factorisation);
+  // z is h times the mean velocity of the step (backward Euler: the end velocity), so the
+  // end-of-step velocities change by dz / h, or 2 dz / h with the trapezoidal rule.
+  Eigen::MatrixXd dx, dz;
+  solver_->solveLastSystem(dRf, dRz, &dx, &dz);
+  const double c = (options_.solver.integrator == fem::Integrator::Trapezoidal ? 2.0 : 1.0) / lastStep_;
+  Eigen::MatrixXd out(dx.rows() + dz.rows(), dx.cols());
+  out.topRows(dx.rows()) = c * dx;
+  out.bottomRows(dz.rows()) = c * dz;
+  return out;
+}
+
 void CoupledModel::setGravity(const core::Vec3& g) {
   initialize();
   fe_->setGravity(g);
@@ -252,11 +273,7 @@ void CoupledModel::setGravity(const core::Vec3& g) {
 }
 
 Eigen::VectorXd CoupledModel::gravityResponse(const core::Vec3& direction) {
-  initialize();
-  const double h = lastStep_;
-  if (!(h > 0)) throw InputError("gravity response: take a step first (it linearises the last step)");
-  if (options_.solver.integrator == fem::Integrator::Trapezoidal)
-    throw InputError("gravity response: only for backward Euler steps (the trapezoidal rule's start-of-step body forces hold the old gravity)");
+  responseStep("gravity response", "the trapezoidal rule's start-of-step body forces hold the old gravity");
   if (!(direction.norm() > 0) || !direction.allFinite()) throw InputError("gravity response: the direction must be a non-zero vector");
   const core::Vec3 d = direction.normalized();
   prepareResponse();
@@ -273,12 +290,7 @@ Eigen::VectorXd CoupledModel::gravityResponse(const core::Vec3& direction) {
   rigid_->gravity.setGravityVector(state_, bodies::toSimTK(g0));
   coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);  // and the state is realised at g0 again
   dRz.col(0) = -(r1 - r0);
-  Eigen::MatrixXd dx, dz;
-  solver_->solveLastSystem(dRf, dRz, &dx, &dz);
-  Eigen::VectorXd out(nx + nu);
-  out.head(nx) = dx.col(0) / h;
-  out.tail(nu) = dz.col(0) / h;
-  return out;
+  return velocityResponse(dRf, dRz).col(0);
 }
 
 void CoupledModel::setMatrixScale(double s) {
@@ -288,11 +300,7 @@ void CoupledModel::setMatrixScale(double s) {
 }
 
 Eigen::VectorXd CoupledModel::stiffnessResponse() {
-  initialize();
-  const double h = lastStep_;
-  if (!(h > 0)) throw InputError("stiffness response: take a step first (it linearises the last step)");
-  if (options_.solver.integrator == fem::Integrator::Trapezoidal)
-    throw InputError("stiffness response: only for backward Euler steps (a trapezoidal step's start-of-step force holds the old stiffness)");
+  responseStep("stiffness response", "a trapezoidal step's start-of-step force holds the old stiffness");
   prepareResponse();
   const fem::Vector x = solver_->positions();
   // The matrix's force is linear in its scale: a one-sided difference is exact to round-off.
@@ -308,20 +316,13 @@ Eigen::VectorXd CoupledModel::stiffnessResponse() {
     fe_->setMatrixScale(s0 * (1 + delta));
     fe_->assemble(x, &f1, nullptr);
   }
-  const int nx = fe_->numDofs(), nu = state_.getNU();
-  Eigen::MatrixXd dRf(nx, 1), dx, dz;
-  dRf.col(0) = -(f1 - f0) / delta;  // per unit of log(scale): the bodies' residual does not depend on it
-  solver_->solveLastSystem(dRf, Eigen::MatrixXd::Zero(nu, 1), &dx, &dz);
-  Eigen::VectorXd out(nx + nu);
-  out.head(nx) = dx.col(0) / h;
-  out.tail(nu) = dz.col(0) / h;
-  return out;
+  // Per unit of log(scale); the bodies' residual does not depend on it.
+  const Eigen::MatrixXd dRf = -(f1 - f0) / delta;
+  return velocityResponse(dRf, Eigen::MatrixXd::Zero(state_.getNU(), 1)).col(0);
 }
 
 Eigen::MatrixXd CoupledModel::excitationResponse() {
-  initialize();
-  const double h = lastStep_;
-  if (!(h > 0)) throw InputError("excitation response: take a step first (it linearises the last step)");
+  responseStep("excitation response", nullptr);
   const bool trap = options_.solver.integrator == fem::Integrator::Trapezoidal;
   const int nx = fe_->numDofs(), nu = state_.getNU(), ne = static_cast<int>(exciters_->size());
   prepareResponse();
@@ -377,14 +378,7 @@ Eigen::MatrixXd CoupledModel::excitationResponse() {
     exciters_->apply(a0, fe_.get(), &state_, muscles_);
   }
   coupling_->residual(coupling_->reactions(), coupling_->multipliers(), &r0, nullptr);  // leaves the state as it was
-  // One bordered solve for all exciters (a multi-column back-solve with the factorisation).
-  Eigen::MatrixXd dx, dz;
-  solver_->solveLastSystem(dRf, dRz, &dx, &dz);
-  const double c = (trap ? 2.0 : 1.0) / h;
-  Eigen::MatrixXd H(nx + nu, ne);
-  H.topRows(nx) = c * dx;
-  H.bottomRows(nu) = c * dz;
-  return H;
+  return velocityResponse(dRf, dRz);
 }
 
 double CoupledModel::energy() const {

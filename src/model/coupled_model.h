@@ -140,6 +140,12 @@ class CoupledModel {
 
  private:
   void prepareResponse();  // the factorised system the responses back-solve with
+  // The last step's size for the response `what`: InputError before any step, and with the
+  // trapezoidal rule when `trapezoidalReason` says why that response does not hold for it.
+  double responseStep(const std::string& what, const char* trapezoidalReason);
+  // The end-of-step velocities' change (FE DOFs, then mobilities; a column per right-hand
+  // side) for minus the residuals' derivatives dRf (FE DOFs) and dRz (mobilities).
+  Eigen::MatrixXd velocityResponse(const Eigen::MatrixXd& dRf, const Eigen::MatrixXd& dRz) const;
   core::ModelSpec spec_;
   std::string feName_;
   std::unique_ptr<bodies::RigidSystem> rigid_;

@@ -303,6 +303,11 @@ std::vector<Eigen::Vector2d> solvedNeighbours(int i, int j, int w, const std::ve
 }
 }  // namespace
 
+void HarpSlice::checkFrame(int t) const {
+  if (t < 0 || t >= numFrames())
+    throw InputError("HARP dense reference: frame " + std::to_string(t) + " out of range 0.." + std::to_string(numFrames() - 1));
+}
+
 bool HarpSlice::tissue(const HarpFrame& f, const Eigen::Vector2d& x) const {
   return f.first.magnitude(x) >= f.first.tissueThreshold() && f.second.magnitude(x) >= f.second.tissueThreshold();
 }
@@ -333,9 +338,7 @@ void HarpSlice::setReference(DenseReference& out, int i, int j, const Eigen::Vec
 }
 
 DenseReference HarpSlice::denseReference(int t) const {
-  if (t < 0 || t >= numFrames())
-    throw InputError("HARP dense reference: frame " + std::to_string(t) + " out of range 0.." +
-                     std::to_string(numFrames() - 1));
+  checkFrame(t);
   const HarpFrame& ft = frames_[std::size_t(t)];
   const int w = ft.first.width(), h = ft.first.height();
   DenseReference out = emptyReference();
@@ -370,9 +373,7 @@ DenseReference HarpSlice::denseReference(int t) const {
 std::vector<DenseReference> HarpSlice::denseReferences(const std::vector<int>& frames) const {
   int last = 0;
   for (int t : frames) {
-    if (t < 0 || t >= numFrames())
-      throw InputError("HARP dense reference: frame " + std::to_string(t) + " out of range 0.." +
-                       std::to_string(numFrames() - 1));
+    checkFrame(t);
     last = std::max(last, t);
   }
   const int w = frames_[0].first.width(), h = frames_[0].first.height();
@@ -495,11 +496,13 @@ std::vector<DenseReference> HarpSlice::denseReferences(const std::vector<int>& f
         const Eigen::Vector2d m(median(dx), median(dy));
         if ((Eigen::Vector2d(i, j) - newRef[id] - m).norm() > 0.5 * period) keep[id] = 0;
       }
-    ok2 = ok;
-    back2 = back;
+    // Frame t becomes the previous frame, frame t-1 the one before it (the buffers left
+    // behind are overwritten where they are next marked tracked).
+    ok2.swap(ok);
     ok.swap(keep);
-    ref.swap(newRef);
+    back2.swap(back);
     back.swap(newBack);
+    ref.swap(newRef);
     emit(t);
   }
   return out;

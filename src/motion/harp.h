@@ -150,6 +150,7 @@ class HarpSlice {
   DenseReference emptyReference() const;
   void setReference(DenseReference& out, int i, int j, const Eigen::Vector2d& referencePixel) const;
   bool tissue(const HarpFrame& f, const Eigen::Vector2d& pixel) const;
+  void checkFrame(int t) const;  // InputError outside 0 .. numFrames() - 1
 
   std::vector<HarpFrame> frames_;
   HarpOptions options_;

@@ -70,16 +70,6 @@ core::Image makeGrid(const Eigen::AlignedBox3d& box, const Vec3& spacing, int nc
   return g;
 }
 
-Vec3 materialPosition(const core::VolumeMesh& mesh, const std::vector<Vec3>& nodes, const core::MaterialPoint& p) {
-  Eigen::VectorXd N;
-  Eigen::MatrixXd dN;
-  const core::Cell& c = mesh.cells.at(p.element);
-  core::shapeFunctions(c.type, p.xi, N, dN);
-  Vec3 x = Vec3::Zero();
-  for (int a = 0; a < c.size(); ++a) x += N[a] * nodes[c.v[a]];
-  return x;
-}
-
 std::vector<std::optional<core::MaterialPoint>> voxelMaterialPoints(const core::VolumeMesh& mesh, const core::Image& grid) {
   const MeshLocator loc(mesh);
   std::vector<std::optional<core::MaterialPoint>> out(grid.numVoxels());

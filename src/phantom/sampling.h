@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "src/core/element_shape.h"
 #include "src/core/mesh.h"
 #include "src/core/nifti.h"
 
@@ -36,7 +37,7 @@ class MeshLocator {
 core::Image makeGrid(const Eigen::AlignedBox3d& box, const core::Vec3& spacing, int ncomp);
 
 // Position (nodes interpolated by the element's shape functions) of a material point.
-core::Vec3 materialPosition(const core::VolumeMesh& mesh, const std::vector<core::Vec3>& nodes, const core::MaterialPoint& p);
+using core::materialPosition;
 
 // For every voxel of `grid` whose centre lies in the mesh: its material point; others empty.
 std::vector<std::optional<core::MaterialPoint>> voxelMaterialPoints(const core::VolumeMesh& mesh, const core::Image& grid);
